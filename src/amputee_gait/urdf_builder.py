@@ -90,8 +90,9 @@ def contact_frame_positions(subject: Subject) -> np.ndarray:
     return np.column_stack([xs, np.zeros(N_CONTACTS), np.full(N_CONTACTS, -subject.ankle_height_m)])
 
 
-def build_normal_robot(subject: Subject = Subject(), name: str = "normal_biped") -> U.Robot:
-    """Return the normal biped for ``subject`` as a yourdfpy ``Robot``."""
+def build_normal_robot(subject: Subject | None = None, name: str = "normal_biped") -> U.Robot:
+    """Return the normal biped for ``subject`` (default 75 kg, 1.80 m) as a yourdfpy ``Robot``."""
+    subject = subject or Subject()
     hat = subject.segment("hat")
     thigh = subject.segment("thigh")
     shank = subject.segment("shank")

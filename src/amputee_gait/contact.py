@@ -1,0 +1,241 @@
+"""Five-point foot-ground contact: the paper's eq. 1-3 with a stick-slip anchor.
+
+Normal force at each contact point (paper eq. 1-2, Table 1), with penetration
+``d = -z`` (the ground is the plane z = 0)::
+
+    F_N = max(0, K_G d + C_G(d) d_dot),
+    C_G(d) = c_max (3 (d/h)^2 - 2 (d/h)^3)  for d < h,  c_max  for d >= h.
+
+The damping rises smoothly from zero, so the force is continuous at touchdown;
+``max(0, .)`` keeps the ground from pulling a rebounding foot.
+
+Friction (paper eq. 3, ``F_H = -mu F_N sign(x_dot)``, mu_static below 0.05 m/s and
+mu_dynamic above) is regularised with a *stick-slip anchor*: each loaded point
+has an anchor on the ground, and the tangential force is an elastic bristle::
+
+    F_H = clip(-k_t (x - x_anchor) - c_t x_dot,  -mu F_N,  +mu F_N).
+
+While ``k_t |x - x_anchor| <= mu F_N`` the point sticks (true static friction, no
+creep: the only motion is the bristle deflection mu F_N / k_t, about 1 mm at the
+default k_t); beyond it the anchor is dragged along (slip) and the force is the
+Coulomb value ``mu F_N``, always opposing the deflection, hence the sliding.
+Why not ``tanh(x_dot / v0)``: a velocity regularisation creeps under any
+sub-limit load (at v0 = 0.05 m/s a foot loaded to half its static limit slides
+2.7 cm/s) and its slope ``mu F_N / v0`` is so stiff that explicit RK4 needs
+dt <= 1e-4 s; the bristle is stiff only in position, ``sqrt(k_t/m)``, which RK4
+resolves at millisecond steps. The anchors are updated once per time step, at
+its start (a first-order operator split), and held through the RK4 stages.
+
+mu blends from mu_static to mu_dynamic as the point's speed crosses
+``static_speed_m_s`` over ``+-static_band_m_s`` (a cubic smoothstep), so the
+limit is continuous in the state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .errors import ConfigError
+
+
+@dataclass(frozen=True)
+class ContactParameters:
+    """Foot-ground contact constants (defaults: paper Table 1, plus the bristle).
+
+    Attributes:
+        stiffness_n_per_m: K_G, normal stiffness per contact point, N/m.
+        damping_max_n_s_per_m: c_max, full normal damping per point, N*s/m.
+        damping_depth_m: h, penetration at which the damping reaches c_max, m.
+        mu_static: friction coefficient below ``static_speed_m_s``.
+        mu_dynamic: friction coefficient above it.
+        static_speed_m_s: sliding speed separating static from dynamic friction, m/s.
+        static_band_m_s: half-width of the smooth mu transition around it, m/s.
+        tangential_stiffness_n_per_m: k_t, stiffness of the stick-slip bristle, N/m.
+        tangential_damping_n_s_per_m: c_t, damping of the bristle while sticking, N*s/m.
+    """
+
+    stiffness_n_per_m: float = 1.5e4
+    damping_max_n_s_per_m: float = 1500.0
+    damping_depth_m: float = 0.01
+    mu_static: float = 0.8
+    mu_dynamic: float = 0.2
+    static_speed_m_s: float = 0.05
+    static_band_m_s: float = 0.01
+    tangential_stiffness_n_per_m: float = 1.0e5
+    tangential_damping_n_s_per_m: float = 300.0
+
+    def __post_init__(self) -> None:
+        for name, value in vars(self).items():
+            if not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
+                raise ConfigError(f"contact parameter {name}={value!r} must be a finite number >= 0")
+        if self.damping_depth_m <= 0 or self.tangential_stiffness_n_per_m <= 0:
+            raise ConfigError("contact parameters damping_depth_m and tangential_stiffness_n_per_m must be > 0")
+        if self.static_band_m_s >= self.static_speed_m_s:
+            raise ConfigError("contact parameter static_band_m_s must be smaller than static_speed_m_s")
+
+    def as_array(self) -> np.ndarray:
+        """The parameters packed for :func:`foot_contact` (order of the fields)."""
+        return np.array(list(vars(self).values()), dtype=np.float64)
+
+
+@numba.njit(cache=True)
+def _mu(speed, p):
+    mu_s, mu_d, v_s, band = p[3], p[4], p[5], p[6]
+    lo = v_s - band
+    if speed <= lo:
+        return mu_s
+    if speed >= v_s + band:
+        return mu_d
+    u = (speed - lo) / (2.0 * band)
+    return mu_s + (mu_d - mu_s) * u * u * (3.0 - 2.0 * u)
+
+
+# Layout of the flat workspace of FeetContact: a numba call costs ~80 ns per
+# argument, more than the contact maths of a foot, so the kernel takes one array.
+_N_SIDES = 2
+_N_POINTS = 5
+_N_PARAMS = 9
+_WS_IDS = 0
+_WS_PARAMS = _WS_IDS + _N_SIDES
+_WS_POINTS = _WS_PARAMS + _N_PARAMS
+_WS_ANCHORS = _WS_POINTS + _N_SIDES * _N_POINTS * 3
+_WS_GRF = _WS_ANCHORS + _N_SIDES * _N_POINTS
+_WS_STATE = _WS_GRF + _N_SIDES * 2
+_WS_SIZE = _WS_STATE + _N_SIDES * _N_POINTS * 3
+
+
+@numba.njit(cache=True)
+def feet_contact(placements, motions, forces, ws, update_anchors):
+    """Contact forces on both feet, written into Pinocchio's external-force vector.
+
+    Args:
+        placements: (njoints, 12) joint placements (:func:`~amputee_gait.pinocchio_views.placements_view`).
+        motions: (njoints, 6) joint velocities, local frames (``data.v``).
+        forces: (njoints, 6) external forces, local frames (written for the feet).
+        ws: the :class:`FeetContact` workspace.
+        update_anchors: re-anchor friction at this state (the start of a time step).
+    """
+    p = ws[_WS_PARAMS:_WS_POINTS]
+    points = ws[_WS_POINTS:_WS_ANCHORS].reshape(_N_SIDES, _N_POINTS, 3)
+    anchors = ws[_WS_ANCHORS:_WS_GRF].reshape(_N_SIDES, _N_POINTS)
+    grf = ws[_WS_GRF:_WS_STATE].reshape(_N_SIDES, 2)
+    state = ws[_WS_STATE:_WS_SIZE].reshape(_N_SIDES, _N_POINTS, 3)
+    for s in range(_N_SIDES):
+        j = int(ws[_WS_IDS + s])
+        rot = placements[j, 0:9].reshape(3, 3).T
+        foot_contact(rot, placements[j, 9:12], motions[j, 0:3], motions[j, 3:6], points[s], anchors[s], p,
+                     update_anchors, forces[j, 0:3], forces[j, 3:6], grf[s], state[s])
+
+
+class FeetContact:
+    """The contact state of both feet, in one flat workspace with named views.
+
+    Attributes:
+        params: the :class:`ContactParameters` as packed by ``as_array``.
+        points: (2, 5, 3) contact points in the foot joint frames, [right, left], m.
+        anchors: (2, 5) world x of each point's friction anchor, m.
+        grf: (2, 2) ground reaction force per foot, [forward x, vertical z], N.
+        point_state: (2, 5, 3) per point: world x (m), penetration (m), normal force (N).
+    """
+
+    def __init__(self, foot_joint_ids, points_local: np.ndarray, parameters: ContactParameters):
+        if np.shape(points_local) != (_N_SIDES, _N_POINTS, 3):
+            raise ConfigError(f"contact points must have shape {(_N_SIDES, _N_POINTS, 3)}, got {np.shape(points_local)}")
+        self.parameters = parameters
+        self.workspace = np.zeros(_WS_SIZE)
+        ws = self.workspace
+        ws[_WS_IDS:_WS_PARAMS] = foot_joint_ids
+        self.params = ws[_WS_PARAMS:_WS_POINTS]
+        self.points = ws[_WS_POINTS:_WS_ANCHORS].reshape(_N_SIDES, _N_POINTS, 3)
+        self.anchors = ws[_WS_ANCHORS:_WS_GRF].reshape(_N_SIDES, _N_POINTS)
+        self.grf = ws[_WS_GRF:_WS_STATE].reshape(_N_SIDES, 2)
+        self.point_state = ws[_WS_STATE:_WS_SIZE].reshape(_N_SIDES, _N_POINTS, 3)
+        self.params[:] = parameters.as_array()
+        self.points[:] = points_local
+
+    def compute(self, placements, motions, forces, update_anchors: bool) -> np.ndarray:
+        """Write both feet's contact forces into ``forces``; return :attr:`grf`."""
+        feet_contact(placements, motions, forces, self.workspace, update_anchors)
+        return self.grf
+
+
+@numba.njit(cache=True)
+def foot_contact(rot, pos, vlin, omega, points, anchors, p, update_anchors, f_lin, f_ang, grf, state):
+    """Contact forces on one foot, written as a Pinocchio joint-local spatial force.
+
+    Args:
+        rot, pos: (3, 3) rotation and (3,) position of the foot joint in the world.
+        vlin, omega: (3,) linear and angular velocity of the foot joint, local frame.
+        points: (n, 3) contact points in the foot joint frame, m.
+        anchors: (n,) world x of each point's friction anchor, m (updated in place
+            when ``update_anchors``).
+        p: parameters from :meth:`ContactParameters.as_array`.
+        update_anchors: re-anchor at this state (the start of a time step).
+        f_lin, f_ang: (3,) outputs, force and moment about the joint origin in the
+            joint frame (views of Pinocchio's fext entry).
+        grf: (2,) output, total [forward x, vertical z] ground reaction force, N.
+        state: (n, 3) output per point: world x, penetration d (m), F_N (N).
+    """
+    k_g, c_max, h, k_t, c_t = p[0], p[1], p[2], p[7], p[8]
+    fx_tot = 0.0
+    fz_tot = 0.0
+    mx = 0.0
+    my = 0.0
+    mz = 0.0
+    for i in range(points.shape[0]):
+        lx, ly, lz = points[i, 0], points[i, 1], points[i, 2]
+        # World position of the point, and its world velocity R (v + w x r).
+        cx = pos[0] + rot[0, 0] * lx + rot[0, 1] * ly + rot[0, 2] * lz
+        cy = pos[1] + rot[1, 0] * lx + rot[1, 1] * ly + rot[1, 2] * lz
+        cz = pos[2] + rot[2, 0] * lx + rot[2, 1] * ly + rot[2, 2] * lz
+        ux = vlin[0] + omega[1] * lz - omega[2] * ly
+        uy = vlin[1] + omega[2] * lx - omega[0] * lz
+        uz = vlin[2] + omega[0] * ly - omega[1] * lx
+        vx = rot[0, 0] * ux + rot[0, 1] * uy + rot[0, 2] * uz
+        vz = rot[2, 0] * ux + rot[2, 1] * uy + rot[2, 2] * uz
+        d = -cz
+        fn = 0.0
+        if d > 0.0:
+            if d < h:
+                r = d / h
+                c_g = c_max * (3.0 * r * r - 2.0 * r * r * r)
+            else:
+                c_g = c_max
+            fn = k_g * d - c_g * vz
+            fn = max(fn, 0.0)
+        limit = _mu(abs(vx), p) * fn
+        if update_anchors:
+            if fn <= 0.0:
+                anchors[i] = cx
+            else:
+                s = cx - anchors[i]
+                if k_t * abs(s) > limit:
+                    anchors[i] = cx - np.sign(s) * limit / k_t
+        ft = 0.0
+        if fn > 0.0:
+            ft = -k_t * (cx - anchors[i]) - c_t * vx
+            if ft > limit:
+                ft = limit
+            elif ft < -limit:
+                ft = -limit
+        state[i, 0] = cx
+        state[i, 1] = d
+        state[i, 2] = fn
+        fx_tot += ft
+        fz_tot += fn
+        # World moment of (ft, 0, fn) at c about the joint origin: r x F.
+        rx = cx - pos[0]
+        ry = cy - pos[1]
+        rz = cz - pos[2]
+        mx += ry * fn
+        my += rz * ft - rx * fn
+        mz += -ry * ft
+    # Express force and moment in the joint frame: R^T F, R^T M.
+    for k in range(3):
+        f_lin[k] = rot[0, k] * fx_tot + rot[2, k] * fz_tot
+        f_ang[k] = rot[0, k] * mx + rot[1, k] * my + rot[2, k] * mz
+    grf[0] = fx_tot
+    grf[1] = fz_tot

@@ -1,0 +1,267 @@
+"""PD tracking of the reference gait (paper eq. 4) on the six leg joints and the HAT.
+
+For each actuated joint i (right/left hip, knee, ankle, and the HAT attitude)::
+
+    tau_i = K_i (theta_i^d - theta_i) + C_i (theta_dot_i^d - theta_dot_i)
+
+(eq. 4 written with the restoring sign, so the gains are positive). The targets
+come from the reference at the controller's gait phase, the left leg half a
+cycle after the right. On top of the reference the controller adds, all
+documented parameters of :class:`PDTrackingParameters`:
+
+* **swing clearance**: a smooth sin^2 bump on the hip, knee and ankle targets over
+  60-100 % of each leg's own cycle, because Winter's angles on this 2D model put
+  the swing toe 1.0-1.3 cm below the ground at 80-86 % of the cycle;
+* **phase resynchronisation** (optional): the phase jumps to 0 at each right heel
+  strike and to 0.5 at each left one, so the targets follow the walk's own
+  rhythm instead of a clock;
+* **foot placement** (optional, SIMBICON-style balance): the swing hip target is
+  raised by ``balance_velocity_gain`` x (COM speed - nominal speed), faded in over
+  the same swing window, so a walk that speeds up takes a longer step;
+* **HAT attitude**: ``hat_mode="residual"`` applies the HAT's PD torque from the
+  world on ``root_pitch`` (a residual actuator, like OpenSim's residuals: not
+  physically available to a person, so its RMS is reported by every summary);
+  ``hat_mode="stance_hip"`` applies it through the hips instead, shared in
+  proportion to each foot's vertical load (the hips' torques then sum to the
+  HAT torque), which is physically consistent but much harder to balance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ConfigError
+from ..events import GaitEvent
+from ..model import GaitModel
+from ..reference import GaitReference
+from ..urdf_builder import SIDES
+
+ACTUATED = ("right_hip", "right_knee", "right_ankle", "left_hip", "left_knee", "left_ankle", "hat")
+HAT_MODES = ("residual", "stance_hip")
+SWING_WINDOW = (0.6, 1.0)
+
+# Layout of the one float vector handed to the kernel (one argument, not nine:
+# a numba call costs ~80 ns per argument, more than this kernel's arithmetic).
+_P_T0, _P_PHASE0, _P_CYCLE, _P_HAT_TARGET, _P_MODE = 0, 1, 2, 3, 4
+_P_EXTRA = 5  # hip, knee, ankle swing bumps (rad)
+_P_BAL = 8  # right, left balance offsets on the hip target (rad)
+_P_LOAD = 10  # right, left share of the vertical load
+_P_K = 12  # 7 stiffnesses, in ACTUATED order
+_P_C = 19  # 7 dampings
+_P_IDX = 26  # 7 q indices (as floats): the six leg joints, then root_pitch
+_N_P = 33
+
+
+@dataclass(frozen=True)
+class PDGains:
+    """Eq. 4 coefficients: stiffness K (N*m/rad) and damping C (N*m*s/rad) per joint.
+
+    Joints, in order: right hip, knee, ankle; left hip, knee, ankle; HAT attitude.
+    """
+
+    stiffness_nm_per_rad: tuple[float, ...] = (600.0, 400.0, 400.0, 600.0, 400.0, 400.0, 3000.0)
+    damping_nm_s_per_rad: tuple[float, ...] = (30.0, 20.0, 10.0, 30.0, 20.0, 10.0, 300.0)
+
+    def __post_init__(self) -> None:
+        for name in ("stiffness_nm_per_rad", "damping_nm_s_per_rad"):
+            values = getattr(self, name)
+            if len(values) != len(ACTUATED) or not all(
+                isinstance(x, (int, float)) and math.isfinite(x) and x >= 0 for x in values
+            ):
+                raise ConfigError(
+                    f"gains {name} = {values!r}: expected {len(ACTUATED)} finite numbers >= 0 for {', '.join(ACTUATED)}"
+                )
+
+
+@dataclass(frozen=True)
+class PDTrackingParameters:
+    """Everything the tracking controller needs besides the reference.
+
+    Attributes:
+        gains: eq. 4 coefficients.
+        hat_mode: ``"residual"`` (HAT torque from the world) or ``"stance_hip"``.
+        hat_pitch_target_rad: HAT pitch target, rad (forward lean +).
+        swing_extra_rad: (hip, knee, ankle) peak of the swing-clearance bump, rad.
+        phase_reset: resynchronise the phase at each heel strike.
+        balance_velocity_gain_rad_s_per_m: foot-placement gain on the swing hip, rad per m/s.
+        balance_nominal_speed_m_s: COM speed at which foot placement adds nothing, m/s.
+        cycle_s: gait cycle the targets are played at, s (None: the reference's own).
+    """
+
+    gains: PDGains = field(default_factory=PDGains)
+    hat_mode: str = "residual"
+    hat_pitch_target_rad: float = 0.0
+    swing_extra_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    phase_reset: bool = True
+    balance_velocity_gain_rad_s_per_m: float = 0.0
+    balance_nominal_speed_m_s: float = 1.0
+    cycle_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.hat_mode not in HAT_MODES:
+            raise ConfigError(f"hat_mode = {self.hat_mode!r}: expected one of {', '.join(HAT_MODES)}")
+        if len(self.swing_extra_rad) != 3:
+            raise ConfigError(f"swing_extra_rad = {self.swing_extra_rad!r}: expected (hip, knee, ankle) in rad")
+        if self.cycle_s is not None and not (isinstance(self.cycle_s, (int, float)) and 0.3 <= self.cycle_s <= 5.0):
+            raise ConfigError(f"cycle_s = {self.cycle_s!r}: expected a gait cycle of 0.3..5 s")
+
+    def to_dict(self) -> dict:
+        """A JSON-ready dict (the gains file format's ``controller`` section)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "gains") -> PDTrackingParameters:
+        """Build from :meth:`to_dict` output, refusing unknown keys with a message naming them."""
+        known = {f.name for f in fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise ConfigError(f"{source}: unknown controller key(s) {sorted(unknown)}; known: {sorted(known)}")
+        values = dict(data)
+        gains = values.pop("gains", {})
+        gain_keys = {f.name for f in fields(PDGains)}
+        if not isinstance(gains, dict) or set(gains) - gain_keys:
+            raise ConfigError(f"{source}: 'gains' must be a table with keys {sorted(gain_keys)}")
+        try:
+            tuples = {k: tuple(float(x) for x in v) for k, v in gains.items()}
+            if "swing_extra_rad" in values:
+                values["swing_extra_rad"] = tuple(float(x) for x in values["swing_extra_rad"])
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"{source}: gains and swing_extra_rad must be lists of numbers ({exc})") from None
+        return cls(gains=PDGains(**tuples), **values)
+
+
+@numba.njit(cache=True)
+def _fourier(coeffs, phase, out_value, out_slope):
+    """Value and d/dphase of each row's Fourier series at ``phase`` (cycles)."""
+    n = (coeffs.shape[1] - 1) // 2
+    w = 2.0 * math.pi * phase
+    c1 = math.cos(w)
+    s1 = math.sin(w)
+    for r in range(coeffs.shape[0]):
+        out_value[r] = coeffs[r, 0]
+        out_slope[r] = 0.0
+    ck, sk = c1, s1
+    for k in range(1, n + 1):
+        for r in range(coeffs.shape[0]):
+            a = coeffs[r, k]
+            b = coeffs[r, n + k]
+            out_value[r] += a * ck + b * sk
+            out_slope[r] += 2.0 * math.pi * k * (b * ck - a * sk)
+        # Angle addition instead of a sin/cos per harmonic.
+        ck, sk = ck * c1 - sk * s1, sk * c1 + ck * s1
+
+
+@numba.njit(cache=True)
+def _bump(phase):
+    """sin^2 bump over the swing window: (value, d/dphase); zero outside it."""
+    lo, hi = 0.6, 1.0
+    if phase < lo or phase > hi:
+        return 0.0, 0.0
+    u = math.pi * (phase - lo) / (hi - lo)
+    return math.sin(u) ** 2, math.pi / (hi - lo) * math.sin(2.0 * u)
+
+
+@numba.njit(cache=True)
+def pd_torques(t, q, v, coeffs, params, out):
+    """Eq. 4 torques into ``out`` (zeroed first); see the module docstring.
+
+    Args:
+        coeffs: the reference's :meth:`~amputee_gait.reference.GaitReference.coefficient_array`.
+        params: the float vector laid out by the ``_P_*`` constants.
+    """
+    for i in range(out.shape[0]):
+        out[i] = 0.0
+    idx = np.empty(7, dtype=np.int64)
+    for k in range(7):
+        idx[k] = int(params[_P_IDX + k])
+    cycle = params[_P_CYCLE]
+    phase_r = (params[_P_PHASE0] + (t - params[_P_T0]) / cycle) % 1.0
+    value = np.empty(3)
+    slope = np.empty(3)
+    hip_sum = 0.0
+    for side in range(2):
+        phase = (phase_r + 0.5 * side) % 1.0
+        _fourier(coeffs, phase, value, slope)
+        bump, bump_slope = _bump(phase)
+        for j in range(3):
+            k = 3 * side + j
+            target = value[j] + params[_P_EXTRA + j] * bump
+            rate = (slope[j] + params[_P_EXTRA + j] * bump_slope) / cycle
+            if j == 0:
+                target += params[_P_BAL + side] * bump
+                rate += params[_P_BAL + side] * bump_slope / cycle
+            tau = params[_P_K + k] * (target - q[idx[k]]) + params[_P_C + k] * (rate - v[idx[k]])
+            out[idx[k]] = tau
+            if j == 0:
+                hip_sum += tau
+    hat = params[_P_K + 6] * (params[_P_HAT_TARGET] - q[idx[6]]) - params[_P_C + 6] * v[idx[6]]
+    if params[_P_MODE] == 0.0:
+        out[idx[6]] = hat
+    else:
+        # A hip torque tau turns the thigh about its axis (0,-1,0) and, by
+        # reaction, the HAT by +tau about +y, its pitch axis: the hips' torques
+        # sum to the torque on the HAT. Shift them, by load share, to sum to `hat`.
+        for side in range(2):
+            out[idx[3 * side]] += params[_P_LOAD + side] * (hat - hip_sum)
+
+
+class PDTrackingController:
+    """The :class:`~amputee_gait.simulation.Controller` of the normal walk (eq. 4)."""
+
+    def __init__(self, gait_model: GaitModel, reference: GaitReference, parameters: PDTrackingParameters):
+        self.parameters = parameters
+        self.reference = reference
+        self._model = gait_model.model
+        self._data = self._model.createData()
+        self._coeffs = np.ascontiguousarray(reference.coefficient_array())
+        self._p = np.zeros(_N_P)
+        self._p[_P_K : _P_K + 7] = parameters.gains.stiffness_nm_per_rad
+        self._p[_P_C : _P_C + 7] = parameters.gains.damping_nm_s_per_rad
+        self._p[_P_IDX : _P_IDX + 7] = [gait_model.q_index(j) for j in ACTUATED[:6]] + [
+            gait_model.q_index("root_pitch")
+        ]
+        self._p[_P_CYCLE] = parameters.cycle_s or reference.cycle_s
+        self._p[_P_HAT_TARGET] = parameters.hat_pitch_target_rad
+        self._p[_P_MODE] = HAT_MODES.index(parameters.hat_mode)
+        self._p[_P_EXTRA : _P_EXTRA + 3] = parameters.swing_extra_rad
+        self._loaded = {side: False for side in SIDES}
+
+    def reset(self, phase: float = 0.0) -> None:
+        """Start the gait phase at ``phase`` (right leg, cycles) at t = 0."""
+        self._p[_P_T0] = 0.0
+        self._p[_P_PHASE0] = phase
+        self._p[_P_BAL : _P_BAL + 2] = 0.0
+
+    def phase(self, t: float) -> float:
+        """The right leg's gait phase (cycles, 0..1) at time ``t``."""
+        return (self._p[_P_PHASE0] + (t - self._p[_P_T0]) / self._p[_P_CYCLE]) % 1.0
+
+    def update(self, t: float, q: np.ndarray, v: np.ndarray, grf: np.ndarray, events: list[GaitEvent]) -> None:
+        params = self.parameters
+        for event in events:  # usually none
+            if event.kind == "heel_strike":
+                self._loaded[event.side] = True
+                if params.phase_reset:
+                    self._p[_P_T0] = t
+                    self._p[_P_PHASE0] = 0.0 if event.side == "right" else 0.5
+            else:
+                self._loaded[event.side] = False
+        if params.hat_mode == "stance_hip":
+            fz_right, fz_left = grf[:, 1].tolist()
+            total = fz_right + fz_left
+            self._p[_P_LOAD] = fz_right / total if total > 1.0 else 0.0
+            self._p[_P_LOAD + 1] = fz_left / total if total > 1.0 else 0.0
+        gain = params.balance_velocity_gain_rad_s_per_m
+        if gain:
+            pin.centerOfMass(self._model, self._data, q, v)
+            offset = gain * (self._data.vcom[0][0] - params.balance_nominal_speed_m_s)
+            for s, side in enumerate(SIDES):
+                self._p[_P_BAL + s] = 0.0 if self._loaded[side] else offset
+
+    def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+        pd_torques(t, q, v, self._coeffs, self._p, out)

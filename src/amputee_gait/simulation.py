@@ -1,0 +1,288 @@
+"""Forward dynamics of the biped: contact + controller torques + ``pin.aba``, fixed-step RK4.
+
+The right-hand side at a state (t, q, v) is::
+
+    Pinocchio forward kinematics -> 5-point contact forces on each foot (fext)
+    -> controller torques tau(t, q, v) -> a = pin.aba(q, v, tau, fext).
+
+All joints of the model have one coordinate (the planar root is three 1-DOF
+joints), so q_dot = v and RK4 integrates (q, v) directly (the paper's method).
+Discrete state -- friction anchors, gait events, the controller's phase -- is
+updated once per step, at its start, and held through the four RK4 stages.
+
+The hot path is allocation-light on purpose (profiled): numpy views alias
+Pinocchio's data (``oMi``, ``v``, ``fext``), so reading kinematics and writing
+contact forces copies nothing, and the contact maths is one numba kernel per foot.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from .contact import ContactParameters, FeetContact
+from .errors import ConfigError
+from .events import GaitEvent, GaitEventDetector
+from .model import GaitModel
+from .pinocchio_views import forces_view, motions_view, placements_view
+from .urdf_builder import SIDES
+
+
+@numba.njit(cache=True)
+def _rk4_stage(Q, V, A, k, acc, h):
+    """Store stage k's acceleration and form stage k+1's state: x_{k+1} = x_0 + h * xdot_k."""
+    for i in range(acc.shape[0]):
+        A[k, i] = acc[i]
+        Q[k + 1, i] = Q[0, i] + h * V[k, i]
+        V[k + 1, i] = V[0, i] + h * acc[i]
+
+
+@numba.njit(cache=True)
+def _rk4_finish(Q, V, A, acc, dt, q_out, v_out):
+    """Combine the four stages (stage 4's acceleration is ``acc``) into the new state."""
+    sixth = dt / 6.0
+    for i in range(acc.shape[0]):
+        q_out[i] = Q[0, i] + sixth * (V[0, i] + 2.0 * (V[1, i] + V[2, i]) + V[3, i])
+        v_out[i] = V[0, i] + sixth * (A[0, i] + 2.0 * (A[1, i] + A[2, i]) + acc[i])
+
+
+class Controller(Protocol):
+    """Joint torques for the simulation.
+
+    ``update`` runs once per time step with the state at its start (discrete
+    logic: phase, stance detection); ``torques`` runs at every RK4 stage and
+    must be a pure function of its arguments and the state set by ``update``.
+    """
+
+    def update(self, t: float, q: np.ndarray, v: np.ndarray, grf: np.ndarray, events: list[GaitEvent]) -> None: ...
+
+    def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None: ...
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """How a simulation is integrated and when it stops.
+
+    Attributes:
+        dt_s: fixed RK4 step, s. The default is the largest step at which halving
+            it changes the joint angles over the first gait cycle by < 0.5 deg
+            (``tests/test_convergence.py``).
+        duration_s: simulated time, s.
+        record_interval_s: sampling interval of the recorded trajectory, s
+            (rounded to a whole number of steps).
+        fall_hip_height_m: the walk has fallen when the hip is lower than this, m.
+        fall_pitch_rad: ... or when the HAT leans more than this either way, rad.
+    """
+
+    dt_s: float = 5e-4
+    duration_s: float = 5.0
+    record_interval_s: float = 2e-3
+    fall_hip_height_m: float = 0.55
+    fall_pitch_rad: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("dt_s", "duration_s", "record_interval_s", "fall_hip_height_m", "fall_pitch_rad"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise ConfigError(f"simulation option {name}={value!r} must be a finite number > 0")
+        if self.dt_s > 0.01:
+            raise ConfigError(f"dt_s={self.dt_s} s is too large for the contact dynamics; use <= 0.01 s")
+
+
+@dataclass
+class SimulationResult:
+    """A simulated walk, as recorded.
+
+    Attributes:
+        t: (T,) sample times, s.
+        q: (T, nq) generalized coordinates (m, rad), columns named by ``joint_names``.
+        v: (T, nv) generalized velocities (m/s, rad/s).
+        tau: (T, nv) applied joint torques (N*m; N on the root translations), as
+            computed at the first RK4 stage of the sampled step.
+        grf: (T, 2, 2) ground reaction force, [right, left] x [forward x, vertical z], N.
+        joint_names: name of each column of q, v, tau.
+        events: gait events in time order.
+        status: ``"completed"``, ``"fell"`` or ``"diverged"``.
+        reason: what ended the simulation early, if it did.
+        dt_s: the integration step, s.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    grf: np.ndarray
+    joint_names: tuple[str, ...]
+    events: list[GaitEvent] = field(default_factory=list)
+    status: str = "completed"
+    reason: str = ""
+    dt_s: float = 0.0
+
+    @property
+    def fell(self) -> bool:
+        return self.status != "completed"
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
+
+    def column(self, joint: str) -> int:
+        return self.joint_names.index(joint)
+
+
+class Simulator:
+    """RK4 simulation of a :class:`GaitModel` under a :class:`Controller`."""
+
+    def __init__(self, gait_model: GaitModel, controller: Controller, contact: ContactParameters | None = None):
+        self.gait_model = gait_model
+        self.controller = controller
+        self.contact = contact or ContactParameters()
+        model = gait_model.model
+        self.model = model
+        self.data = model.createData()
+        self.fext = pin.StdVec_Force()
+        for _ in range(model.njoints):
+            self.fext.append(pin.Force.Zero())
+        self._foot_ids = [gait_model.foot_joint_ids[side] for side in SIDES]
+        self.feet = FeetContact(self._foot_ids, gait_model.contact_points_local, self.contact)
+        # Views into Pinocchio's memory, valid for the life of self.data / self.fext.
+        self.placements = placements_view(self.data)
+        self.motions = motions_view(self.data.v)
+        self.forces = forces_view(self.fext)
+        self.grf = self.feet.grf
+        self.tau = np.zeros(model.nv)
+        # RK4 stage buffers: rows are stages 1..4 of q, v and a.
+        self._Q = np.zeros((4, model.nv))
+        self._V = np.zeros((4, model.nv))
+        self._A = np.zeros((4, model.nv))
+        self._Q1, self._Q2, self._Q3 = self._Q[1], self._Q[2], self._Q[3]
+        self._V1, self._V2, self._V3 = self._V[1], self._V[2], self._V[3]
+
+    def reset_anchors(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Anchor every point where it is now (no pre-loaded friction bristles)."""
+        pin.forwardKinematics(self.model, self.data, q, v)
+        for s, j in enumerate(self._foot_ids):
+            placement = self.data.oMi[j]
+            self.feet.anchors[s] = placement.translation[0] + self.feet.points[s] @ placement.rotation[0]
+
+    def contact_forces(self, q: np.ndarray, v: np.ndarray, update_anchors: bool) -> np.ndarray:
+        """Compute the contact forces at (q, v) into ``self.fext``; return ``self.grf``."""
+        pin.forwardKinematics(self.model, self.data, q, v)
+        return self.feet.compute(self.placements, self.motions, self.forces, update_anchors)
+
+    def rhs(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Accelerations at (t, q, v) with the discrete state held (an RK4 stage after the first).
+
+        The returned array is Pinocchio's ``data.ddq``, overwritten by the next call.
+        """
+        pin.forwardKinematics(self.model, self.data, q, v)
+        self.feet.compute(self.placements, self.motions, self.forces, False)
+        self.controller.torques(t, q, v, self.tau)
+        return pin.aba(self.model, self.data, q, v, self.tau, self.fext)
+
+    def begin_step(self, t: float, q: np.ndarray, v: np.ndarray, detector: GaitEventDetector | None = None):
+        """First stage of a step: re-anchor friction, detect events, update the controller.
+
+        Leaves the step's first-stage contact forces in ``self.fext``/``self.grf`` and
+        its torques in ``self.tau``; returns the new gait events.
+        """
+        grf = self.contact_forces(q, v, update_anchors=True)
+        events = detector.update(t, grf[:, 1]) if detector is not None else []
+        self.controller.update(t, q, v, grf, events)
+        self.controller.torques(t, q, v, self.tau)
+        return events
+
+    def finish_step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float):
+        """Stages 1-4 of RK4 after :meth:`begin_step`; returns new arrays (q, v) at t + dt."""
+        Q, V, A = self._Q, self._V, self._A
+        Q[0] = q
+        V[0] = v
+        half = 0.5 * dt
+        rhs = self.rhs
+        _rk4_stage(Q, V, A, 0, pin.aba(self.model, self.data, q, v, self.tau, self.fext), half)
+        _rk4_stage(Q, V, A, 1, rhs(t + half, self._Q1, self._V1), half)
+        _rk4_stage(Q, V, A, 2, rhs(t + half, self._Q2, self._V2), dt)
+        q_new = np.empty_like(q)
+        v_new = np.empty_like(v)
+        _rk4_finish(Q, V, A, rhs(t + dt, self._Q3, self._V3), dt, q_new, v_new)
+        return q_new, v_new
+
+    def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float):
+        """One RK4 step from (t, q, v) without event detection; returns (q, v) at t + dt."""
+        self.begin_step(t, q, v)
+        return self.finish_step(t, q, v, dt)
+
+    def run(
+        self,
+        q0: np.ndarray,
+        v0: np.ndarray,
+        options: SimulationOptions = SimulationOptions(),
+        initially_loaded: dict[str, bool] | None = None,
+        progress=None,
+    ) -> SimulationResult:
+        """Simulate from (q0, v0) at t = 0 for ``options.duration_s``.
+
+        Never raises for a walk that fails: a fall or a non-finite state ends the
+        run early with ``status`` and ``reason`` recorded.
+
+        Args:
+            q0, v0: initial state.
+            options: step, duration, recording and fall criteria.
+            initially_loaded: which feet are in stance at t = 0 (no heel-strike event
+                is recorded for them).
+            progress: optional callable ``progress(t_s)``, called about 100 times.
+        """
+        dt = options.dt_s
+        n_steps = round(options.duration_s / dt)
+        every = max(1, round(options.record_interval_s / dt))
+        n_rec = n_steps // every + 1
+        nq = self.model.nq
+        ts = np.empty(n_rec)
+        qs = np.empty((n_rec, nq))
+        vs = np.empty((n_rec, nq))
+        taus = np.empty((n_rec, nq))
+        grfs = np.empty((n_rec, len(SIDES), 2))
+        detector = GaitEventDetector()
+        detector.prime(initially_loaded or {})
+        q = np.array(q0, dtype=float)
+        v = np.array(v0, dtype=float)
+        self.reset_anchors(q, v)
+        status, reason = "completed", ""
+        rec = 0
+        progress_every = max(1, n_steps // 100)
+        hip_z = self.gait_model.q_index("root_z")
+        pitch = self.gait_model.q_index("root_pitch")
+        with np.errstate(all="ignore"):
+            for step in range(n_steps + 1):
+                t = step * dt
+                self.begin_step(t, q, v, detector)
+                if step % every == 0:
+                    # Checked at the recording rate: a failed state is caught within
+                    # one record interval, at a fraction of the cost of every step.
+                    ts[rec], qs[rec], vs[rec], taus[rec], grfs[rec] = t, q, v, self.tau, self.grf
+                    rec += 1
+                    if not math.isfinite(q @ q + v @ v) or abs(q[hip_z]) > 1e3:
+                        status, reason = "diverged", f"non-finite or runaway state at t = {t:.4f} s"
+                        break
+                    if q[hip_z] < options.fall_hip_height_m or abs(q[pitch]) > options.fall_pitch_rad:
+                        status = "fell"
+                        reason = (
+                            f"hip height {q[hip_z]:.3f} m, HAT pitch {math.degrees(q[pitch]):.1f} deg"
+                            f" at t = {t:.3f} s"
+                        )
+                        break
+                if step == n_steps:
+                    break
+                q, v = self.finish_step(t, q, v, dt)
+                if progress is not None and step % progress_every == 0:
+                    progress(t)
+        return SimulationResult(
+            t=ts[:rec], q=qs[:rec], v=vs[:rec], tau=taus[:rec], grf=grfs[:rec],
+            joint_names=self.gait_model.joint_names, events=list(detector.events),
+            status=status, reason=reason, dt_s=dt,
+        )

@@ -1,0 +1,93 @@
+"""Set up and run a walk: the initial state at right heel strike, and the simulation.
+
+The walk starts at right heel strike in the reference pose (right leg at 0 % of
+its cycle, left at 50 %). The paper-style start -- joint rates from the
+reference and the body moving at the subjects' 1.325 m/s -- is kinematically
+inconsistent on this model: the left foot, still in stance, would slide. By
+default the root velocity is instead chosen so that the stance (left) foot's
+lowest contact point is at rest, which is how a real stance foot moves at
+heel strike (``start="stance_foot_fixed"``); ``start="reference_speed"`` gives
+the paper's start.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .contact import ContactParameters
+from .controllers.pd_tracking import PDTrackingController, PDTrackingParameters
+from .errors import ConfigError
+from .model import CONTACT_FRAMES, GaitModel
+from .reference import GaitReference
+from .simulation import SimulationOptions, SimulationResult, Simulator
+from .urdf_builder import SIDES
+
+STARTS = ("stance_foot_fixed", "reference_speed")
+
+
+def reference_joint_state(gait_model: GaitModel, reference: GaitReference, phase_right: float = 0.0):
+    """(q, v) with the leg joints at the reference (root coordinates zero)."""
+    q = np.zeros(gait_model.model.nq)
+    v = np.zeros(gait_model.model.nv)
+    for side, shift in zip(SIDES, (0.0, 0.5)):
+        phase = (phase_right + shift) % 1.0
+        angles = reference.angles(phase)
+        rates = reference.rates(phase)
+        for j, kind in enumerate(("hip", "knee", "ankle")):
+            q[gait_model.q_index(f"{side}_{kind}")] = angles[j]
+            v[gait_model.q_index(f"{side}_{kind}")] = rates[j]
+    return q, v
+
+
+def initial_state(
+    gait_model: GaitModel,
+    reference: GaitReference,
+    hat_pitch_rad: float = 0.0,
+    start: str = "stance_foot_fixed",
+):
+    """State at right heel strike: the lowest contact point touches the ground (z = 0).
+
+    Returns:
+        (q0, v0) in Pinocchio's order.
+    """
+    if start not in STARTS:
+        raise ConfigError(f"start = {start!r}: expected one of {', '.join(STARTS)}")
+    model = gait_model.model
+    data = model.createData()
+    q, v = reference_joint_state(gait_model, reference)
+    q[gait_model.q_index("root_pitch")] = hat_pitch_rad
+    pin.framesForwardKinematics(model, data, q)
+    lowest = min(
+        data.oMf[gait_model.frame_id(frame)].translation[2] for side in SIDES for frame in CONTACT_FRAMES[side]
+    )
+    q[gait_model.q_index("root_z")] = -lowest
+    pin.framesForwardKinematics(model, data, q)
+    ix, iz = gait_model.q_index("root_x"), gait_model.q_index("root_z")
+    if start == "reference_speed":
+        v[ix] = reference.speed_m_s
+        return q, v
+    # Root (x, z) velocity that puts the left foot's lowest point at rest.
+    frames = CONTACT_FRAMES["left"]
+    frame = min(frames, key=lambda f: data.oMf[gait_model.frame_id(f)].translation[2])
+    jac = pin.computeFrameJacobian(model, data, q, gait_model.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[[0, 2]]
+    others = [i for i in range(model.nv) if i not in (ix, iz)]
+    v[[ix, iz]] = np.linalg.solve(jac[:, [ix, iz]], -jac[:, others] @ v[others])
+    return q, v
+
+
+def simulate_walk(
+    gait_model: GaitModel,
+    reference: GaitReference,
+    parameters: PDTrackingParameters,
+    options: SimulationOptions,
+    contact: ContactParameters | None = None,
+    start: str = "stance_foot_fixed",
+    progress=None,
+) -> SimulationResult:
+    """Simulate the PD-tracking walk from right heel strike."""
+    controller = PDTrackingController(gait_model, reference, parameters)
+    controller.reset(0.0)
+    q0, v0 = initial_state(gait_model, reference, parameters.hat_pitch_target_rad, start)
+    simulator = Simulator(gait_model, controller, contact)
+    return simulator.run(q0, v0, options, initially_loaded={"left": True}, progress=progress)
