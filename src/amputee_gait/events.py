@@ -2,8 +2,10 @@
 
 A foot is *loaded* once its vertical GRF exceeds ``on_threshold_n`` and unloaded
 once it falls below ``off_threshold_n``; the gap between the two thresholds is
-hysteresis, so a contact force that rings around one threshold cannot produce a
-burst of events.
+hysteresis, so a force ringing around one threshold cannot produce a burst of
+events. A heel that bounces -- unloads and reloads within ``min_flight_s`` --
+is one contact: its toe-off is only reported once the foot has stayed off the
+ground that long (time-stamped when it left).
 """
 
 from __future__ import annotations
@@ -30,34 +32,45 @@ class GaitEvent:
 
 @dataclass
 class GaitEventDetector:
-    """Hysteresis on each foot's vertical GRF.
+    """Hysteresis on each foot's vertical GRF, with bounces merged.
 
     Attributes:
         on_threshold_n: vertical GRF above which a foot becomes loaded, N.
         off_threshold_n: vertical GRF below which a loaded foot is unloaded, N.
+        min_flight_s: an unloading shorter than this is a bounce, not a toe-off, s.
     """
 
     on_threshold_n: float = 20.0
     off_threshold_n: float = 5.0
+    min_flight_s: float = 0.1
     loaded: dict[str, bool] = field(default_factory=lambda: {side: False for side in SIDES})
     events: list[GaitEvent] = field(default_factory=list)
+    # Per side: since when the foot has been unloaded after a confirmed contact.
+    _left_ground_at: dict[str, float | None] = field(default_factory=lambda: {side: None for side in SIDES})
 
     def prime(self, loaded: dict[str, bool]) -> None:
         """Set which feet count as loaded at the start, without recording events."""
         self.loaded = {side: bool(loaded.get(side, False)) for side in SIDES}
 
     def update(self, time_s: float, vertical_grf_n) -> list[GaitEvent]:
-        """Feed the [right, left] vertical GRF at ``time_s``; return the new events."""
+        """Feed the [right, left] vertical GRF at ``time_s``; return the newly confirmed events."""
         new = []
         loaded = self.loaded
+        left_at = self._left_ground_at
         for side, fz in zip(SIDES, vertical_grf_n.tolist()):
             if loaded[side]:
                 if fz < self.off_threshold_n:
                     loaded[side] = False
-                    new.append(GaitEvent(time_s, side, "toe_off"))
+                    left_at[side] = time_s
             elif fz > self.on_threshold_n:
                 loaded[side] = True
-                new.append(GaitEvent(time_s, side, "heel_strike"))
+                if left_at[side] is None:
+                    new.append(GaitEvent(time_s, side, "heel_strike"))
+                else:  # back down within min_flight_s: the same contact
+                    left_at[side] = None
+            elif left_at[side] is not None and time_s - left_at[side] >= self.min_flight_s:
+                new.append(GaitEvent(left_at[side], side, "toe_off"))
+                left_at[side] = None
         if new:
             self.events.extend(new)
         return new

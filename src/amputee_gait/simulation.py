@@ -77,6 +77,8 @@ class SimulationOptions:
             (rounded to a whole number of steps).
         fall_hip_height_m: the walk has fallen when the hip is lower than this, m.
         fall_pitch_rad: ... or when the HAT leans more than this either way, rad.
+        stop_after_strides: end the walk early once the right foot has completed
+            this many strides (heel strike to heel strike); None: run the full duration.
     """
 
     dt_s: float = 5e-4
@@ -84,12 +86,17 @@ class SimulationOptions:
     record_interval_s: float = 2e-3
     fall_hip_height_m: float = 0.55
     fall_pitch_rad: float = 1.0
+    stop_after_strides: int | None = None
 
     def __post_init__(self) -> None:
         for name in ("dt_s", "duration_s", "record_interval_s", "fall_hip_height_m", "fall_pitch_rad"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ConfigError(f"simulation option {name}={value!r} must be a finite number > 0")
+        if self.stop_after_strides is not None and (
+            not isinstance(self.stop_after_strides, int) or self.stop_after_strides < 1
+        ):
+            raise ConfigError(f"stop_after_strides={self.stop_after_strides!r} must be a whole number >= 1")
         if self.dt_s > 0.01:
             raise ConfigError(f"dt_s={self.dt_s} s is too large for the contact dynamics; use <= 0.01 s")
 
@@ -240,7 +247,7 @@ class Simulator:
         dt = options.dt_s
         n_steps = round(options.duration_s / dt)
         every = max(1, round(options.record_interval_s / dt))
-        n_rec = n_steps // every + 1
+        n_rec = n_steps // every + 2  # + the last step when a stop comes between samples
         nq = self.model.nq
         ts = np.empty(n_rec)
         qs = np.empty((n_rec, nq))
@@ -255,13 +262,18 @@ class Simulator:
         status, reason = "completed", ""
         rec = 0
         progress_every = max(1, n_steps // 100)
+        right_strikes = 0
         hip_z = self.gait_model.q_index("root_z")
         pitch = self.gait_model.q_index("root_pitch")
         with np.errstate(all="ignore"):
             for step in range(n_steps + 1):
                 t = step * dt
-                self.begin_step(t, q, v, detector)
-                if step % every == 0:
+                events = self.begin_step(t, q, v, detector)
+                if events and options.stop_after_strides is not None:
+                    right_strikes += sum(e.side == "right" and e.kind == "heel_strike" for e in events)
+                    if right_strikes > options.stop_after_strides:
+                        n_steps = step
+                if step % every == 0 or step == n_steps:
                     # Checked at the recording rate: a failed state is caught within
                     # one record interval, at a fraction of the cost of every step.
                     ts[rec], qs[rec], vs[rec], taus[rec], grfs[rec] = t, q, v, self.tau, self.grf
@@ -283,6 +295,6 @@ class Simulator:
                     progress(t)
         return SimulationResult(
             t=ts[:rec], q=qs[:rec], v=vs[:rec], tau=taus[:rec], grf=grfs[:rec],
-            joint_names=self.gait_model.joint_names, events=list(detector.events),
+            joint_names=self.gait_model.joint_names, events=sorted(detector.events, key=lambda e: e.time_s),
             status=status, reason=reason, dt_s=dt,
         )

@@ -1,0 +1,114 @@
+"""The ``amputee-gait`` command line.
+
+``main(argv)`` returns the exit code instead of exiting, so tests call it
+directly. Every error a user can cause is an :class:`AmputeeGaitError`, printed
+as one line on stderr with exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from . import __version__
+from .errors import AmputeeGaitError, ConfigError
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def _add_simulate(sub) -> None:
+    p = sub.add_parser("simulate", help="simulate the normal walk under PD tracking and write its results")
+    p.add_argument("--out", type=Path, required=True, help="output folder (trajectory.npz, summary.json)")
+    p.add_argument("--model", default="normal", help="shipped model name or URDF path (default: normal)")
+    p.add_argument("--gains", type=Path, default=None, help="gains file (default: the shipped optimised gains)")
+    p.add_argument("--reference", default="winter1991",
+                   help="reference gait: winter1991 (default), winter_a1, or a normative CSV path")
+    p.add_argument("--cycles", type=_positive_int, default=10, help="gait cycles to simulate (default 10)")
+    p.add_argument("--dt", type=_positive_float, default=None, help="RK4 step in s (default: the converged step)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(handler=_run_simulate)
+
+
+def _add_bench(sub) -> None:
+    p = sub.add_parser("bench", help="time ABA, the right-hand side, an RK4 step and a whole walk")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    p.add_argument("--model", default="normal", help="shipped model name or URDF path (default: normal)")
+    p.add_argument("--walk-s", type=_positive_float, default=5.0, help="simulated seconds of the timed walk")
+    p.set_defaults(handler=_run_bench)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="amputee-gait",
+        description="Sagittal-plane simulation of normal and transfemoral amputee gait (Pinocchio).",
+    )
+    parser.add_argument("--version", action="version", version=f"amputee-gait {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_simulate(sub)
+    _add_bench(sub)
+    return parser
+
+
+def _run_simulate(args) -> int:
+    from .runs import format_summary, run_normal_walk
+
+    summary = run_normal_walk(
+        out_dir=args.out, model=args.model, gains=args.gains, reference=args.reference,
+        cycles=args.cycles, dt_s=args.dt, show_progress=not args.quiet,
+    )
+    print(format_summary(summary))
+    print(f"wrote {args.out / 'trajectory.npz'} and {args.out / 'summary.json'}")
+    return 0
+
+
+def _run_bench(args) -> int:
+    import json
+
+    from .bench import format_benchmark, run_benchmark
+
+    figures = run_benchmark(model=args.model, walk_s=args.walk_s)
+    print(json.dumps(figures) if args.json else format_benchmark(figures))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse has printed the usage error
+        return int(exc.code or 0)
+    try:
+        return args.handler(args)
+    except AmputeeGaitError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except OSError as exc:  # e.g. an output folder that cannot be written
+        print(f"error: {ConfigError(str(exc))}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,135 @@
+"""Gait metrics of a simulated walk, computed the way a gait lab would.
+
+Strides run from one heel strike to the next of the same foot; each stride is
+time-normalised to 0-100 % and compared with the reference at the same percent
+of the cycle, so the metrics do not depend on the controller's clock. The first
+stride of each leg is the transient from the imposed start and is left out
+("the cycles after the first").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .reference import GaitReference
+from .simulation import SimulationResult
+from .urdf_builder import SIDES
+
+JOINT_KINDS = ("hip", "knee", "ankle")
+GRAVITY_M_S2 = 9.81
+# A heel strike closer than this fraction of the reference cycle to the previous
+# one of the same foot is a bounce of the same contact, not a new stride.
+MIN_STRIDE_FRACTION = 0.4
+N_PERCENT = 101
+
+
+def heel_strikes(result: SimulationResult, side: str, min_interval_s: float) -> np.ndarray:
+    """Times of ``side``'s heel strikes, bounces within ``min_interval_s`` merged into the first."""
+    times = []
+    for event in result.events:
+        if event.side == side and event.kind == "heel_strike":
+            if not times or event.time_s - times[-1] >= min_interval_s:
+                times.append(event.time_s)
+    return np.array(times)
+
+
+def stride_normalised(result: SimulationResult, column: np.ndarray, start_s: float, end_s: float) -> np.ndarray:
+    """``column`` (one value per sample) over one stride, resampled at 0, 1, ..., 100 %."""
+    percent_times = np.linspace(start_s, end_s, N_PERCENT)
+    return np.interp(percent_times, result.t, column)
+
+
+@dataclass
+class GaitMetrics:
+    """How close a walk comes to the reference.
+
+    Attributes:
+        cycles_completed: complete right strides (heel strike to heel strike).
+        analysed_strides: per side, the strides the errors are computed over.
+        rms_error_deg: per joint ("right_knee", ...), RMS difference from the
+            reference over the analysed strides, degrees (NaN without strides).
+        mean_abs_error_deg: per joint, mean absolute difference, degrees (the
+            paper's "average difference").
+        mean_speed_m_s: forward speed of the hip over the analysed strides (over
+            the whole walk if there are none), m/s.
+        stride_time_s: mean duration of the analysed right strides, s.
+        residual_hat_rms_nm: RMS of the HAT torque applied from the world, N*m.
+        peak_vertical_grf_bw: largest single-foot vertical GRF, body weights.
+        vertical_grf_correlation: correlation of the stride-normalised vertical
+            GRF with the reference's (both feet pooled; NaN if unavailable).
+    """
+
+    cycles_completed: int
+    analysed_strides: dict[str, int]
+    rms_error_deg: dict[str, float]
+    mean_abs_error_deg: dict[str, float]
+    mean_speed_m_s: float
+    stride_time_s: float
+    residual_hat_rms_nm: float
+    peak_vertical_grf_bw: float
+    vertical_grf_correlation: float
+    strides: dict[str, list[tuple[float, float]]] = field(default_factory=dict, repr=False)
+
+
+def compute_metrics(
+    result: SimulationResult, reference: GaitReference, body_mass_kg: float, skip_strides: int = 1
+) -> GaitMetrics:
+    """Metrics of ``result`` against ``reference`` (see :class:`GaitMetrics`)."""
+    min_interval = MIN_STRIDE_FRACTION * reference.cycle_s
+    strides = {}
+    for side in SIDES:
+        hs = heel_strikes(result, side, min_interval)
+        strides[side] = list(zip(hs[:-1], hs[1:]))
+    analysed = {side: strides[side][skip_strides:] for side in SIDES}
+    percent = np.linspace(0.0, 1.0, N_PERCENT)
+    ref_angles = reference.angles(percent)  # (3, 101), rad
+    rms, mae = {}, {}
+    for side in SIDES:
+        for j, kind in enumerate(JOINT_KINDS):
+            name = f"{side}_{kind}"
+            column = result.q[:, result.column(name)]
+            diffs = [stride_normalised(result, column, a, b) - ref_angles[j] for a, b in analysed[side]]
+            if diffs:
+                d = np.degrees(np.concatenate(diffs))
+                rms[name] = float(np.sqrt(np.mean(d**2)))
+                mae[name] = float(np.mean(np.abs(d)))
+            else:
+                rms[name] = mae[name] = math.nan
+
+    x = result.q[:, result.column("root_x")]
+    right = analysed["right"]
+    if right:
+        start, end = right[0][0], right[-1][1]
+        window = (result.t >= start) & (result.t <= end)
+        speed = float((np.interp(end, result.t, x) - np.interp(start, result.t, x)) / (end - start))
+        stride_time = float(np.mean([b - a for a, b in right]))
+    else:
+        window = np.ones(len(result.t), dtype=bool)
+        speed = float((x[-1] - x[0]) / result.duration_s) if result.duration_s > 0 else math.nan
+        stride_time = math.nan
+    residual = result.tau[window, result.column("root_pitch")]
+    weight = body_mass_kg * GRAVITY_M_S2
+    grf_corr = math.nan
+    if "vertical" in reference.grf and (analysed["right"] or analysed["left"]):
+        sim, ref = [], []
+        ref_curve = reference.grf["vertical"].value(percent)
+        for s, side in enumerate(SIDES):
+            for a, b in analysed[side]:
+                sim.append(stride_normalised(result, result.grf[:, s, 1], a, b) / weight)
+                ref.append(ref_curve)
+        grf_corr = float(np.corrcoef(np.concatenate(sim), np.concatenate(ref))[0, 1])
+    return GaitMetrics(
+        cycles_completed=len(strides["right"]),
+        analysed_strides={side: len(analysed[side]) for side in SIDES},
+        rms_error_deg=rms,
+        mean_abs_error_deg=mae,
+        mean_speed_m_s=speed,
+        stride_time_s=stride_time,
+        residual_hat_rms_nm=float(np.sqrt(np.mean(residual**2))) if residual.size else math.nan,
+        peak_vertical_grf_bw=float(result.grf[:, :, 1].max() / weight) if len(result.t) else math.nan,
+        vertical_grf_correlation=grf_corr,
+        strides=strides,
+    )

@@ -1,0 +1,92 @@
+"""The command line: outputs of ``simulate`` and ``bench``, and clean errors on bad input."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from amputee_gait.cli import main
+from amputee_gait.model import shipped_models
+
+
+@pytest.fixture(scope="module")
+def walk_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("walk")
+    assert main(["simulate", "--out", str(out), "--cycles", "3", "--quiet"]) == 0
+    return out
+
+
+def test_simulate_writes_the_documented_trajectory(walk_dir):
+    with np.load(walk_dir / "trajectory.npz", allow_pickle=False) as f:
+        t, q, v, tau, grf = f["t"], f["q"], f["v"], f["tau"], f["grf"]
+        names = [str(n) for n in f["joint_names"]]
+    n = len(t)
+    assert n > 100 and np.all(np.diff(t) > 0)
+    assert q.shape == v.shape == tau.shape == (n, 9)
+    assert grf.shape == (n, 2, 2)
+    assert sorted(names) == sorted(
+        ["root_x", "root_z", "root_pitch"] + [f"{s}_{k}" for s in ("right", "left") for k in ("hip", "knee", "ankle")]
+    )
+    # The hip moves forward and the feet carry the body weight on average (75 kg).
+    assert q[-1, names.index("root_x")] > 1.0
+    assert 0.8 * 75 * 9.81 < grf[:, :, 1].sum(axis=1).mean() < 1.2 * 75 * 9.81
+
+
+def test_simulate_summary_has_the_documented_keys(walk_dir):
+    summary = json.loads((walk_dir / "summary.json").read_text())
+    for key in ("fell", "duration_s", "cycles_completed", "mean_speed_m_s", "stride_time_s", "rms_error_deg",
+                "residual_hat_rms_nm"):
+        assert key in summary
+    assert summary["fell"] is False
+    assert summary["cycles_completed"] == 3
+    assert set(summary["rms_error_deg"]) == {f"{s}_{k}" for s in ("right", "left") for k in ("hip", "knee", "ankle")}
+    assert summary["residual_hat_rms_nm"] > 0
+
+
+def test_shipped_models_include_normal():
+    assert "normal" in shipped_models()
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["simulate", "--cycles", "0"], "--cycles"),
+        (["simulate", "--cycles", "two"], "--cycles"),
+        (["simulate", "--dt", "-1"], "--dt"),
+        (["simulate", "--dt", "0.5"], "dt_s"),
+        (["simulate", "--model", "no_such_model"], "no_such_model"),
+        (["simulate", "--reference", "no_such.csv"], "no_such.csv"),
+        (["simulate", "--gains", "no_such_gains.json"], "no_such_gains.json"),
+        (["no-such-command"], "invalid choice"),
+    ],
+)
+def test_bad_input_is_one_clear_error_and_exit_2(argv, message, tmp_path, capsys):
+    if argv[0] == "simulate":
+        argv = [*argv, "--out", str(tmp_path / "out"), "--quiet"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert "Traceback" not in err
+    assert not (tmp_path / "out" / "summary.json").exists()
+
+
+def test_broken_gains_file_names_the_file_and_key(tmp_path, capsys):
+    gains = tmp_path / "gains.json"
+    gains.write_text(json.dumps({"controller": {"gains": {"stiffness_nm_per_rad": [1, 2]}}}))
+    assert main(["simulate", "--out", str(tmp_path / "o"), "--gains", str(gains), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert str(gains) in err or "stiffness_nm_per_rad" in err
+    gains.write_text("{not json")
+    assert main(["simulate", "--out", str(tmp_path / "o"), "--gains", str(gains), "--quiet"]) == 2
+    assert "not valid JSON" in capsys.readouterr().err
+
+
+def test_bench_prints_one_json_object(capsys):
+    assert main(["bench", "--json", "--walk-s", "0.2"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    for key in ("aba_us", "rhs_us", "rk4_step_us", "sim_s_per_wall_s"):
+        assert figures[key] > 0
+    # An RK4 step is four right-hand sides; a right-hand side includes an ABA.
+    assert figures["rk4_step_us"] > 3 * figures["rhs_us"] > 3 * figures["aba_us"]
