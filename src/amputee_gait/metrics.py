@@ -120,7 +120,9 @@ def compute_metrics(
             for a, b in analysed[side]:
                 sim.append(stride_normalised(result, result.grf[:, s, 1], a, b) / weight)
                 ref.append(ref_curve)
-        grf_corr = float(np.corrcoef(np.concatenate(sim), np.concatenate(ref))[0, 1])
+        sim_all = np.concatenate(sim)
+        if np.std(sim_all) > 0.0:  # a walk that never loads its feet has no GRF shape
+            grf_corr = float(np.corrcoef(sim_all, np.concatenate(ref))[0, 1])
     return GaitMetrics(
         cycles_completed=len(strides["right"]),
         analysed_strides={side: len(analysed[side]) for side in SIDES},
