@@ -87,7 +87,22 @@ def simulate_walk(
 ) -> SimulationResult:
     """Simulate the PD-tracking walk from right heel strike."""
     controller = PDTrackingController(gait_model, reference, parameters)
+    return simulate_with_controller(gait_model, reference, controller, parameters.hat_pitch_target_rad, options,
+                                    contact, start, progress)
+
+
+def simulate_with_controller(
+    gait_model: GaitModel,
+    reference: GaitReference,
+    controller,
+    hat_pitch_rad: float,
+    options: SimulationOptions,
+    contact: ContactParameters | None = None,
+    start: str = "stance_foot_fixed",
+    progress=None,
+) -> SimulationResult:
+    """Simulate any controller with a ``reset(phase)`` from the reference pose at right heel strike."""
     controller.reset(0.0)
-    q0, v0 = initial_state(gait_model, reference, parameters.hat_pitch_target_rad, start)
+    q0, v0 = initial_state(gait_model, reference, hat_pitch_rad, start)
     simulator = Simulator(gait_model, controller, contact)
     return simulator.run(q0, v0, options, initially_loaded={"left": True}, progress=progress)

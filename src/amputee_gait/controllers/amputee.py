@@ -1,0 +1,141 @@
+"""The amputee's controller: normal driving torques on the intact joints, passive prosthesis.
+
+The intact joints (both hips, the sound knee and ankle) and the HAT are driven
+as in the normal walk, in one of two ways (``intact``):
+
+* ``"pd"``: the same eq. 4 PD law with the normal walk's gains, the prosthetic
+  knee and ankle actuators removed (their gains set to zero);
+* ``"replay"``: the torques recorded in the normal simulation, averaged over its
+  strides and replayed as a function of gait phase (the paper applies "the joint
+  driving torques obtained during simulation of the normal human gait"). The
+  HAT keeps its PD attitude torque in both modes: with no trunk control at all
+  the model cannot stand, let alone walk.
+
+The prosthetic knee and ankle get only their passive torques
+(:class:`~amputee_gait.controllers.prosthesis.ProsthesisController`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..events import GaitEvent
+from ..metrics import compute_metrics, stride_normalised
+from ..model import GaitModel
+from ..reference import GaitReference
+from ..simulation import SimulationResult
+from .pd_tracking import ACTUATED, PDGains, PDTrackingController, PDTrackingParameters
+from .prosthesis import ProsthesisController, ProsthesisParameters
+
+INTACT_MODES = ("pd", "replay")
+LEG_JOINTS = ACTUATED[:6]
+
+
+def without_prosthetic_actuators(parameters: PDTrackingParameters, side: str) -> PDTrackingParameters:
+    """The PD law with the prosthetic knee's and ankle's gains set to zero."""
+    removed = {ACTUATED.index(f"{side}_knee"), ACTUATED.index(f"{side}_ankle")}
+    gains = parameters.gains
+    return replace(
+        parameters,
+        gains=PDGains(
+            tuple(0.0 if i in removed else k for i, k in enumerate(gains.stiffness_nm_per_rad)),
+            tuple(0.0 if i in removed else c for i, c in enumerate(gains.damping_nm_s_per_rad)),
+        ),
+    )
+
+
+@dataclass(frozen=True)
+class TorqueProfile:
+    """Joint torques of a normal walk over the gait cycle, per leg joint.
+
+    Attributes:
+        percent: (101,) phase samples, cycles (0..1).
+        torques_nm: joint name -> (101,) mean torque over the analysed strides, N*m,
+            over that joint's own leg cycle.
+        stride_s: mean stride time of the walk, s.
+    """
+
+    percent: np.ndarray
+    torques_nm: dict[str, np.ndarray]
+    stride_s: float
+
+    @classmethod
+    def from_walk(cls, result: SimulationResult, reference: GaitReference, body_mass_kg: float) -> TorqueProfile:
+        """Average the leg torques of a normal walk over its analysed strides."""
+        metrics = compute_metrics(result, reference, body_mass_kg)
+        torques = {}
+        for joint in LEG_JOINTS:
+            side = joint.split("_")[0]
+            strides = metrics.strides[side][1:]
+            if not strides:
+                raise ConfigError("the normal walk has no complete stride after the first to take torques from")
+            column = result.tau[:, result.column(joint)]
+            torques[joint] = np.mean([stride_normalised(result, column, a, b) for a, b in strides], axis=0)
+        right = metrics.strides["right"][1:]
+        return cls(np.linspace(0.0, 1.0, 101), torques, float(np.mean([b - a for a, b in right])))
+
+    def torque(self, joint: str, phase: float) -> float:
+        """Torque of ``joint`` at ``phase`` (cycles) of its own leg's cycle, periodic."""
+        return float(np.interp(phase % 1.0, self.percent, self.torques_nm[joint]))
+
+
+class AmputeeController:
+    """Intact joints driven (PD or replay), HAT held, prosthetic joints passive."""
+
+    def __init__(
+        self,
+        gait_model: GaitModel,
+        reference: GaitReference,
+        normal_parameters: PDTrackingParameters,
+        prosthesis: ProsthesisParameters,
+        side: str = "right",
+        intact: str = "pd",
+        torque_profile: TorqueProfile | None = None,
+    ):
+        if intact not in INTACT_MODES:
+            raise ConfigError(f"intact = {intact!r}: expected one of {', '.join(INTACT_MODES)}")
+        if intact == "replay" and torque_profile is None:
+            raise ConfigError("intact = 'replay' needs the torque profile of a normal walk")
+        self.intact = intact
+        self.side = side
+        if intact == "pd":
+            self._tracking = PDTrackingController(
+                gait_model, reference, without_prosthetic_actuators(normal_parameters, side)
+            )
+        else:
+            # Only the HAT's attitude PD remains; the legs' torques are replayed.
+            zero_legs = PDGains(
+                (0.0,) * 6 + normal_parameters.gains.stiffness_nm_per_rad[6:],
+                (0.0,) * 6 + normal_parameters.gains.damping_nm_s_per_rad[6:],
+            )
+            self._tracking = PDTrackingController(gait_model, reference, replace(normal_parameters, gains=zero_legs))
+            self._profile = torque_profile
+            prosthetic = {f"{side}_knee", f"{side}_ankle"}
+            sound = [j for j in LEG_JOINTS if j not in prosthetic]
+            self._replayed = [(gait_model.q_index(j), j, 0.0 if j.startswith("right") else 0.5) for j in sound]
+        self.prosthesis = ProsthesisController(gait_model, side, prosthesis)
+        self._replay_now: list[tuple[int, float]] = []
+
+    def reset(self, phase: float = 0.0) -> None:
+        self._tracking.reset(phase)
+
+    def phase(self, t: float) -> float:
+        return self._tracking.phase(t)
+
+    def update(self, t: float, q: np.ndarray, v: np.ndarray, grf: np.ndarray, events: list[GaitEvent]) -> None:
+        self._tracking.update(t, q, v, grf, events)
+        self.prosthesis.update(grf)
+        if self.intact == "replay":
+            phase = self._tracking.phase(t)
+            self._replay_now = [(i, self._profile.torque(j, phase + shift)) for i, j, shift in self._replayed]
+
+    def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+        self._tracking.torques(t, q, v, out)
+        if self.intact == "replay":
+            for i, tau in self._replay_now:
+                out[i] += tau
+        self.prosthesis.add_torques(q, v, out)
+

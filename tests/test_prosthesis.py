@@ -1,0 +1,235 @@
+"""The transfemoral model and its passive knee and ankle, tested against their physics."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from amputee_gait.controllers.amputee import AmputeeController
+from amputee_gait.controllers.knee import (
+    KneeGeometry,
+    damper_length,
+    damper_length_from_frames,
+    knee_mechanism_torque,
+    spring_length,
+)
+from amputee_gait.controllers.prosthesis import ProsthesisParameters, StanceSwitch
+from amputee_gait.errors import ConfigError, ModelError
+from amputee_gait.io import load_gains
+from amputee_gait.prosthesis_urdf import ProsthesisGeometry, load_prosthetic_model
+from amputee_gait.reference import load_reference
+from amputee_gait.simulation import SimulationOptions, Simulator
+from amputee_gait.walk import simulate_with_controller
+
+ROOT = Path(__file__).resolve().parents[1]
+HYDRAULIC, ELASTIC, FRICTION = 0, 1, 2
+THETAS = np.radians(np.linspace(-5.0, 80.0, 18))
+
+
+@pytest.fixture(scope="module")
+def prosthetic():
+    return load_prosthetic_model("transfemoral")
+
+
+@pytest.fixture(scope="module")
+def geometry(prosthetic):
+    gm, side = prosthetic
+    return KneeGeometry.from_model(gm, side).as_array()
+
+
+def test_committed_transfemoral_urdf_is_what_the_generator_writes(tmp_path):
+    spec = importlib.util.spec_from_file_location("gen", ROOT / "tools" / "generate_prosthesis_urdf.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    out = tmp_path / "t.urdf"
+    assert gen.main(["--out", str(out)]) == 0
+    assert out.read_bytes() == (ROOT / "urdf" / "transfemoral.urdf").read_bytes()
+
+
+def test_prosthetic_leg_has_the_prosthesis_masses_and_the_table2_geometry(prosthetic, geometry):
+    gm, side = prosthetic
+    assert side == "right"
+    shank = gm.model.inertias[gm.joint_id("right_knee")]
+    assert shank.mass == pytest.approx(1.6)
+    assert gm.model.inertias[gm.joint_id("right_ankle")].mass == pytest.approx(0.9)
+    # Intact leg untouched: Dempster's shank is 4.65 % of 75 kg.
+    assert gm.model.inertias[gm.joint_id("left_knee")].mass == pytest.approx(0.0465 * 75)
+    # Table 2: with the knee extended the damper spans a = 0.031 m across and b = 0.21 m down.
+    length, _ = damper_length(0.0, geometry)
+    assert length == pytest.approx(math.hypot(0.031, 0.21), rel=1e-12)
+
+
+def test_bad_geometry_and_parameters_are_refused():
+    with pytest.raises(ModelError, match="coupler_length_m"):
+        ProsthesisGeometry(coupler_length_m=0.1)
+    with pytest.raises(ModelError, match="side"):
+        ProsthesisGeometry(side="middle")
+    with pytest.raises(ConfigError, match="knee"):
+        ProsthesisParameters(knee="pneumatic")
+    with pytest.raises(ConfigError, match="knee_swing"):
+        ProsthesisParameters(knee_swing=-1.0)
+    with pytest.raises(ModelError, match="mechanism frames"):
+        load_prosthetic_model("normal")
+
+
+@pytest.mark.parametrize("func", [damper_length, spring_length])
+def test_length_derivatives_match_finite_differences(func, geometry):
+    h = 1e-6
+    for theta in THETAS:
+        _, slope = func(theta, geometry)
+        numeric = (func(theta + h, geometry)[0] - func(theta - h, geometry)[0]) / (2 * h)
+        assert slope == pytest.approx(numeric, rel=1e-6, abs=1e-9)
+
+
+def test_damper_length_and_rate_agree_with_pinocchio_frame_kinematics(prosthetic, geometry):
+    gm, side = prosthetic
+    rng = np.random.default_rng(4)
+    knee = gm.q_index(f"{side}_knee")
+    for _ in range(10):
+        q = rng.uniform(-0.6, 0.6, gm.model.nq)
+        q[knee] = rng.uniform(-0.1, 1.3)
+        v = rng.uniform(-3.0, 3.0, gm.model.nv)
+        length, rate = damper_length_from_frames(gm, side, q, v)
+        kernel_length, slope = damper_length(q[knee], geometry)
+        assert kernel_length == pytest.approx(length, rel=1e-12)
+        assert slope * v[knee] == pytest.approx(rate, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("kind, coefficient", [(HYDRAULIC, 1e6), (FRICTION, 20.0)])
+def test_damper_and_friction_never_generate_energy(kind, coefficient, geometry):
+    rng = np.random.default_rng(5)
+    for _ in range(500):
+        theta, rate = rng.uniform(-0.1, 1.4), rng.normal(0.0, 4.0)
+        tau = knee_mechanism_torque(kind, theta, rate, geometry, coefficient, 0.0, 0.1, 4000.0)
+        assert tau * rate <= 0.0
+
+
+def test_hydraulic_torque_is_the_orifice_law_below_the_relief_force(geometry):
+    theta, rate, c = 0.4, 1.5, 2e5
+    _, dl = damper_length(theta, geometry)
+    tau = knee_mechanism_torque(HYDRAULIC, theta, rate, geometry, c, 0.0, 0.1, 1e9)
+    assert tau == pytest.approx(-c * abs(dl) ** 3 * rate * abs(rate), rel=1e-12)
+    capped = knee_mechanism_torque(HYDRAULIC, theta, 50.0, geometry, c, 0.0, 0.1, 1000.0)
+    assert abs(capped) == pytest.approx(1000.0 * abs(dl), rel=1e-12)
+
+
+def test_spring_torque_is_zero_at_rest_and_derives_from_a_potential(geometry):
+    k, rest = 3000.0, math.radians(10.0)
+    assert knee_mechanism_torque(ELASTIC, rest, 0.0, geometry, k, rest, 0.1, 0.0) == pytest.approx(0.0, abs=1e-12)
+    rest_length = spring_length(rest, geometry)[0]
+
+    def energy(theta):
+        return 0.5 * k * (spring_length(theta, geometry)[0] - rest_length) ** 2
+
+    h = 1e-6
+    for theta in THETAS:
+        tau = knee_mechanism_torque(ELASTIC, theta, 0.7, geometry, k, rest, 0.1, 0.0)
+        assert tau == pytest.approx(-(energy(theta + h) - energy(theta - h)) / (2 * h), rel=1e-5, abs=1e-7)
+    # An extension aid: flexing the knee beyond rest is resisted.
+    assert knee_mechanism_torque(ELASTIC, math.radians(60), 0.0, geometry, k, rest, 0.1, 0.0) < 0.0
+
+
+class _SpringOnly:
+    """Zero torque everywhere but the prosthetic knee's spring (stop and ankle off)."""
+
+    def __init__(self, gm, side, stiffness):
+        params = ProsthesisParameters(
+            knee="elastic", knee_stance=stiffness, knee_swing=stiffness, stop_stiffness_nm_per_rad=0.0,
+            stop_damping_nm_s_per_rad=0.0, ankle_stiffness_stance_nm_per_rad=0.0, ankle_stiffness_swing_nm_per_rad=0.0,
+            ankle_damping_stance_nm_s_per_rad=0.0, ankle_damping_swing_nm_s_per_rad=0.0,
+        )
+        from amputee_gait.controllers.prosthesis import ProsthesisController
+
+        self.prosthesis = ProsthesisController(gm, side, params)
+
+    def update(self, *args):
+        pass
+
+    def torques(self, t, q, v, out):
+        out[:] = 0.0
+        self.prosthesis.add_torques(q, v, out)
+
+
+def test_the_spring_alone_conserves_energy_in_free_flight(prosthetic, geometry):
+    gm, side = prosthetic
+    k = 20000.0
+    controller = _SpringOnly(gm, side, k)
+    sim = Simulator(gm, controller)
+    q = np.zeros(gm.model.nq)
+    q[gm.q_index("root_z")] = 5.0  # far above the ground: no contact
+    q[gm.q_index(f"{side}_knee")] = 0.6
+    v = np.zeros(gm.model.nv)
+    v[gm.q_index(f"{side}_knee")] = 2.0
+    data = gm.model.createData()
+    rest = spring_length(0.0, geometry)[0]
+
+    def energy(q, v):
+        kinetic = pin.computeKineticEnergy(gm.model, data, q, v)
+        potential = pin.computePotentialEnergy(gm.model, data, q)
+        spring = 0.5 * k * (spring_length(q[gm.q_index(f"{side}_knee")], geometry)[0] - rest) ** 2
+        return kinetic + potential + spring, spring
+
+    e0, spring0 = energy(q, v)
+    assert spring0 > 1.0  # the spring does real work in this test
+    t, dt = 0.0, 2.5e-4
+    for _ in range(2000):
+        q, v = sim.step(t, q, v, dt)
+        t += dt
+    assert abs(energy(q, v)[0] - e0) < 1e-6 * abs(e0)
+
+
+def test_stance_switch_does_not_chatter_on_a_noisy_contact_force():
+    rng = np.random.default_rng(6)
+    t = np.linspace(0.0, 3.0, 6000)
+    # Three stance phases, loading and unloading gradually, with +-12 N of noise:
+    # less than the 30 N hysteresis band, far more than a single threshold tolerates.
+    clean = np.clip(600.0 * np.sin(2 * np.pi * t), 0.0, None)
+    noisy = np.clip(clean + rng.uniform(-12.0, 12.0, t.size), 0.0, None)
+    switch = StanceSwitch(on_threshold_n=50.0, off_threshold_n=20.0)
+    phases = np.array([switch.update(f) for f in noisy])
+    assert np.count_nonzero(np.diff(phases.astype(int))) == 6  # three onsets, three ends
+    assert phases[np.searchsorted(t, 0.25)] and not phases[np.searchsorted(t, 0.75)]
+    # A single threshold at the same level would chatter.
+    assert np.count_nonzero(np.diff((noisy > 35.0).astype(int))) > 15
+
+
+@pytest.fixture(scope="module")
+def amputee_walks(prosthetic):
+    gm, side = prosthetic
+    reference = load_reference()
+    normal = load_gains()
+    walks = {}
+    for knee, stance, swing in (("hydraulic", 1e6, 2e4), ("friction", 25.0, 3.0)):
+        params = ProsthesisParameters(knee=knee, knee_stance=stance, knee_swing=swing)
+        controller = AmputeeController(gm, reference, normal, params, side=side)
+        result = simulate_with_controller(gm, reference, controller, normal.hat_pitch_target_rad,
+                                          SimulationOptions(duration_s=3.0))
+        walks[knee] = (result, params)
+    return walks
+
+
+@pytest.mark.parametrize("knee", ["hydraulic", "friction"])
+def test_dissipative_knees_absorb_power_at_every_sample_of_a_walk(knee, amputee_walks, prosthetic, geometry):
+    gm, side = prosthetic
+    result, params = amputee_walks[knee]
+    kind = {"hydraulic": HYDRAULIC, "friction": FRICTION}[knee]
+    column = result.column(f"{side}_knee")
+    rates = result.v[:, column]
+    assert np.abs(rates).max() > 1.0  # the knee really moved
+    for theta, rate in zip(result.q[:, column], rates):
+        for coefficient in (params.knee_stance, params.knee_swing):
+            tau = knee_mechanism_torque(kind, theta, rate, geometry, coefficient, 0.0,
+                                        params.friction_regularisation_rad_s, params.damper_max_force_n)
+            assert tau * rate <= 0.0
+
+
+def test_extension_stop_limits_hyperextension(amputee_walks, prosthetic):
+    gm, side = prosthetic
+    for result, params in amputee_walks.values():
+        knee = result.q[:, result.column(f"{side}_knee")]
+        assert knee.min() > params.stop_rad - math.radians(3.0)
