@@ -215,7 +215,7 @@ def amputee_walks(prosthetic):
 
 @pytest.mark.parametrize("knee", ["hydraulic", "friction"])
 def test_dissipative_knees_absorb_power_at_every_sample_of_a_walk(knee, amputee_walks, prosthetic, geometry):
-    gm, side = prosthetic
+    _, side = prosthetic
     result, params = amputee_walks[knee]
     kind = {"hydraulic": HYDRAULIC, "friction": FRICTION}[knee]
     column = result.column(f"{side}_knee")
@@ -229,7 +229,7 @@ def test_dissipative_knees_absorb_power_at_every_sample_of_a_walk(knee, amputee_
 
 
 def test_extension_stop_limits_hyperextension(amputee_walks, prosthetic):
-    gm, side = prosthetic
+    _, side = prosthetic
     for result, params in amputee_walks.values():
         knee = result.q[:, result.column(f"{side}_knee")]
         assert knee.min() > params.stop_rad - math.radians(3.0)
