@@ -56,6 +56,20 @@ def _add_bench(sub) -> None:
     p.set_defaults(handler=_run_bench)
 
 
+def _add_compare(sub) -> None:
+    p = sub.add_parser("compare", help="simulate the normal walk and each prosthesis; compare with the paper")
+    p.add_argument("--out", type=Path, required=True, help="output folder (comparison.json, one folder per walk)")
+    p.add_argument("--model", action="append", default=None, metavar="URDF",
+                   help="prosthetic model (shipped name or URDF path); repeatable (default: transfemoral)")
+    p.add_argument("--prosthesis", action="append", type=Path, default=None, metavar="PARAMS",
+                   help="prosthesis parameter file; repeatable (default: the three shipped optimised prostheses)")
+    p.add_argument("--cycles", type=_positive_int, default=10, help="gait cycles per walk (default 10)")
+    p.add_argument("--intact", choices=("pd", "replay"), default="pd",
+                   help="drive the intact joints by the normal PD law (default) or replay its torques")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(handler=_run_compare)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="amputee-gait",
@@ -64,6 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"amputee-gait {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_simulate(sub)
+    _add_compare(sub)
     _add_bench(sub)
     return parser
 
@@ -77,6 +92,16 @@ def _run_simulate(args) -> int:
     )
     print(format_summary(summary))
     print(f"wrote {args.out / 'trajectory.npz'} and {args.out / 'summary.json'}")
+    return 0
+
+
+def _run_compare(args) -> int:
+    from .comparison import format_comparison, run_comparison
+
+    comparison = run_comparison(args.out, models=args.model, prostheses=args.prosthesis, cycles=args.cycles,
+                                intact=args.intact, show_progress=not args.quiet)
+    print(format_comparison(comparison))
+    print(f"wrote {args.out / 'comparison.json'}")
     return 0
 
 

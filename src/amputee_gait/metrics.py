@@ -57,7 +57,8 @@ class GaitMetrics:
             the whole walk if there are none), m/s.
         stride_time_s: mean duration of the analysed right strides, s.
         residual_hat_rms_nm: RMS of the HAT torque applied from the world, N*m.
-        peak_vertical_grf_bw: largest single-foot vertical GRF, body weights.
+        peak_vertical_grf_bw: largest single-foot vertical GRF over the analysed strides
+            (the whole walk if there are none), body weights.
         vertical_grf_correlation: correlation of the stride-normalised vertical
             GRF with the reference's (both feet pooled; NaN if unavailable).
     """
@@ -131,7 +132,7 @@ def compute_metrics(
         mean_speed_m_s=speed,
         stride_time_s=stride_time,
         residual_hat_rms_nm=float(np.sqrt(np.mean(residual**2))) if residual.size else math.nan,
-        peak_vertical_grf_bw=float(result.grf[:, :, 1].max() / weight) if len(result.t) else math.nan,
+        peak_vertical_grf_bw=float(result.grf[window, :, 1].max() / weight) if window.any() else math.nan,
         vertical_grf_correlation=grf_corr,
         strides=strides,
     )

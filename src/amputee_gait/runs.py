@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
@@ -70,21 +71,24 @@ def run_normal_walk(
 
 
 @contextmanager
-def progress_bar(total_s: float, enabled: bool, label: str):
-    """Yield ``update(t_s)`` for a tqdm bar over simulated seconds; silent off a terminal."""
+def progress_bar(total: float, enabled: bool, label: str, unit: str = "sim s"):
+    """Yield ``update(done)`` for a tqdm bar (default over simulated seconds); silent off a terminal."""
     from tqdm import tqdm
 
-    fmt = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]"
-    with tqdm(total=round(total_s, 1), desc=label, disable=None if enabled else True, leave=False,
+    fmt = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} " + unit + " [{elapsed}<{remaining}]"
+    with tqdm(total=round(total, 1), desc=label, disable=None if enabled else True, leave=False,
               bar_format=fmt) as bar:
-        yield lambda t_s: bar.update(max(0.0, round(t_s, 1) - bar.n))
+        yield lambda done: bar.update(max(0.0, round(done, 1) - bar.n))
+
+
+def format_number(x, fmt: str) -> str:
+    """``x`` formatted, or ``n/a`` for a missing (None or NaN) figure."""
+    return "n/a" if x is None or math.isnan(x) else format(x, fmt)
 
 
 def format_summary(summary: dict) -> str:
     """A short human-readable table of a walk's summary."""
-    def num(x, fmt):
-        return "n/a" if x is None or x != x else format(x, fmt)
-
+    num = format_number
     lines = [
         f"status            {summary['status']}" + (f" ({summary['reason']})" if summary["reason"] else ""),
         f"cycles completed  {summary['cycles_completed']} of {summary['cycles_requested']}",

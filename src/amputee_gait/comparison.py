@@ -1,0 +1,144 @@
+"""Compare the normal walk with each prosthesis: the paper's Table-of-results, ours beside it.
+
+``run_comparison`` simulates the normal model and every (model, prosthesis)
+pair, writes each walk's trajectory and summary in its own sub-folder (for
+``replay`` and ``plot``), and ``comparison.json`` with the paper's published
+figures next to ours.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from . import __version__
+from .io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
+from .metrics import compute_metrics
+from .model import load_model
+from .prosthesis_urdf import load_prosthetic_model
+from .prosthesis_walk import (
+    PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
+    PAPER_KNEE_MEAN_ABS_DIFF_DEG,
+    SHIPPED_PROSTHESES,
+    load_prosthesis_parameters,
+    simulate_prosthesis,
+)
+from .reference import load_reference
+from .runs import format_number, progress_bar
+from .simulation import SimulationOptions
+from .walk import simulate_walk
+
+DEFAULT_PROSTHETIC_MODEL = "transfemoral"
+
+
+def _walk_entry(result, metrics) -> dict:
+    return {
+        "fell": result.fell,
+        "status": result.status,
+        "reason": result.reason,
+        "cycles_completed": metrics.cycles_completed,
+        "mean_speed_m_s": metrics.mean_speed_m_s,
+        "stride_time_s": metrics.stride_time_s,
+        "residual_hat_rms_nm": metrics.residual_hat_rms_nm,
+        "mean_abs_error_deg": metrics.mean_abs_error_deg,
+        "rms_error_deg": metrics.rms_error_deg,
+    }
+
+
+def run_comparison(
+    out_dir: Path,
+    models: list[str] | None = None,
+    prostheses: list[Path] | None = None,
+    cycles: int = 10,
+    intact: str = "pd",
+    show_progress: bool = True,
+) -> dict:
+    """Simulate normal + every (model, prosthesis) pair; write ``comparison.json``; return it.
+
+    Args:
+        models: prosthetic URDFs (default: the shipped ``transfemoral``).
+        prostheses: prosthesis parameter files (default: the three shipped optimised ones).
+        cycles: gait cycles per walk.
+        intact: how the intact joints are driven (``pd`` or ``replay``).
+    """
+    out_dir = Path(out_dir)
+    reference = load_reference()
+    models = models or [DEFAULT_PROSTHETIC_MODEL]
+    files = prostheses or list(SHIPPED_PROSTHESES.values())
+    loaded_models = [(m, *load_prosthetic_model(m)) for m in models]
+    params = [(path, *load_prosthesis_parameters(path)) for path in files]
+
+    normal_model = load_model("normal")
+    normal = load_gains()
+    runs = 1 + len(loaded_models) * len(params)
+    with progress_bar(runs, show_progress, "walks", unit="walks") as tick:
+        options = SimulationOptions(duration_s=(cycles + 1) * reference.cycle_s * 1.5, stop_after_strides=cycles)
+        result = simulate_walk(normal_model, reference, normal, options)
+        metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
+        save_trajectory(out_dir / "normal" / "trajectory.npz", result)
+        normal_entry = {"model": str(normal_model.path), "gains": str(DEFAULT_GAINS), **_walk_entry(result, metrics)}
+        write_json(out_dir / "normal" / "summary.json", normal_entry)
+        done = 1
+        tick(done)
+        entries = {}
+        for model_name, gait_model, side in loaded_models:
+            for path, prosthesis, document in params:
+                label = prosthesis.knee if len(loaded_models) == 1 else f"{prosthesis.knee}@{Path(gait_model.path).stem}"
+                if label in entries:
+                    label = f"{label}:{Path(path).stem}"
+                walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles, intact=intact)
+                entry = {
+                    "knee": prosthesis.knee,
+                    "model": str(gait_model.path),
+                    "prosthesis_file": str(path),
+                    "prosthetic_side": side,
+                    "intact_drive": intact,
+                    "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
+                    "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
+                    "paper_knee_mean_abs_diff_deg": PAPER_KNEE_MEAN_ABS_DIFF_DEG[prosthesis.knee],
+                    "paper_ankle_mean_abs_diff_deg": PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
+                    **_walk_entry(walk.result, walk.metrics),
+                    "prosthesis": prosthesis.to_dict(),
+                }
+                entries[label] = entry
+                run_dir = out_dir / label.replace("@", "_at_").replace(":", "_")
+                save_trajectory(run_dir / "trajectory.npz", walk.result)
+                write_json(run_dir / "summary.json", {"model": str(gait_model.path), **entry})
+                done += 1
+                tick(done)
+    comparison = {
+        "reference": reference.name,
+        "cycles_requested": cycles,
+        "normal": normal_entry,
+        "prostheses": entries,
+        "paper": {
+            "knee_mean_abs_diff_deg": PAPER_KNEE_MEAN_ABS_DIFF_DEG,
+            "ankle_mean_abs_diff_deg": PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
+            "source": "Akbari Shandiz, Farahmand & Zohoor, Dynamic simulation of the biped normal and amputee gait",
+        },
+        "amputee_gait_version": __version__,
+    }
+    write_json(out_dir / "comparison.json", comparison)
+    return comparison
+
+
+def format_comparison(comparison: dict) -> str:
+    """The comparison as a fixed-width table (ours beside the paper's)."""
+    def num(x):
+        return format_number(x, "5.1f")
+
+    header = f"{'prosthesis':<24} {'knee diff':>9} {'paper':>6} {'ankle diff':>10} {'paper':>6} {'cycles':>6}  fell"
+    lines = [header, "-" * len(header)]
+    normal = comparison["normal"]
+    lines.append(
+        f"{'normal (PD tracking)':<24} {num(normal['mean_abs_error_deg']['right_knee']):>9} {'':>6} "
+        f"{num(normal['mean_abs_error_deg']['right_ankle']):>10} {'':>6} {normal['cycles_completed']:>6}  "
+        f"{'yes' if normal['fell'] else 'no'}"
+    )
+    for label, e in comparison["prostheses"].items():
+        lines.append(
+            f"{label:<24} {num(e['knee_mean_abs_diff_deg']):>9} {num(e['paper_knee_mean_abs_diff_deg']):>6} "
+            f"{num(e['ankle_mean_abs_diff_deg']):>10} {num(e['paper_ankle_mean_abs_diff_deg']):>6} "
+            f"{e['cycles_completed']:>6}  {'yes' if e['fell'] else 'no'}"
+        )
+    lines.append("(mean absolute difference from the normal reference over the cycles after the first, degrees)")
+    return "\n".join(lines)

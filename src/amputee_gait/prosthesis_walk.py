@@ -1,0 +1,111 @@
+"""The amputee walk: a transfemoral model, the normal walk's driving torques, a passive prosthesis.
+
+The paper's metric (section 3) is the mean absolute difference between the
+prosthetic knee flexion (and ankle angle) and the normal pattern over the gait
+cycle. Here the normal pattern is the reference (Winter's ensemble mean), the
+prosthetic joint is stride-normalised from the prosthetic foot's heel strikes,
+and the first stride is left out, as in :mod:`~amputee_gait.metrics`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from .controllers.amputee import AmputeeController, TorqueProfile
+from .controllers.pd_tracking import PDTrackingParameters
+from .controllers.prosthesis import ProsthesisParameters
+from .errors import ConfigError
+from .io import DATA_DIR, load_gains, read_json
+from .metrics import GaitMetrics, compute_metrics
+from .model import GaitModel, load_model
+from .reference import GaitReference
+from .simulation import SimulationOptions, SimulationResult
+from .walk import simulate_walk, simulate_with_controller
+
+SHIPPED_PROSTHESES = {kind: DATA_DIR / f"prosthesis_{kind}.json" for kind in ("hydraulic", "elastic", "friction")}
+PAPER_KNEE_MEAN_ABS_DIFF_DEG = {"hydraulic": 5.9, "elastic": 11.6, "friction": 13.2}
+PAPER_ANKLE_MEAN_ABS_DIFF_DEG = 11.0
+# The replayed torques come from this many cycles of the normal walk.
+PROFILE_CYCLES = 6
+
+
+@dataclass
+class ProsthesisWalk:
+    """An amputee walk and how close its prosthetic joints come to normal.
+
+    Attributes:
+        result: the simulated walk.
+        metrics: gait metrics of every joint (see :class:`~amputee_gait.metrics.GaitMetrics`).
+        side: the prosthetic leg.
+        knee_mean_abs_diff_deg: prosthetic knee flexion vs normal, mean |difference|, deg.
+        ankle_mean_abs_diff_deg: prosthetic ankle vs normal, mean |difference|, deg.
+    """
+
+    result: SimulationResult
+    metrics: GaitMetrics
+    side: str
+
+    @property
+    def knee_mean_abs_diff_deg(self) -> float:
+        return self.metrics.mean_abs_error_deg[f"{self.side}_knee"]
+
+    @property
+    def ankle_mean_abs_diff_deg(self) -> float:
+        return self.metrics.mean_abs_error_deg[f"{self.side}_ankle"]
+
+
+@lru_cache(maxsize=4)
+def normal_torque_profile(normal_gains_path: str, reference: GaitReference) -> TorqueProfile:
+    """Torques of the normal walk under the given gains, averaged over its strides (cached)."""
+    gait_model = load_model("normal")
+    params = load_gains(Path(normal_gains_path))
+    options = SimulationOptions(duration_s=(PROFILE_CYCLES + 1) * reference.cycle_s * 1.5,
+                                stop_after_strides=PROFILE_CYCLES)
+    result = simulate_walk(gait_model, reference, params, options)
+    if result.fell:
+        raise ConfigError(f"the normal walk under {normal_gains_path} fails ({result.reason}); no torques to replay")
+    return TorqueProfile.from_walk(result, reference, gait_model.total_mass_kg)
+
+
+def simulate_prosthesis(
+    gait_model: GaitModel,
+    side: str,
+    reference: GaitReference,
+    prosthesis: ProsthesisParameters,
+    cycles: int,
+    normal_gains: Path | None = None,
+    intact: str = "pd",
+    dt_s: float | None = None,
+    progress=None,
+) -> ProsthesisWalk:
+    """Simulate ``cycles`` gait cycles of the amputee walk and measure it."""
+    gains_path = Path(normal_gains) if normal_gains is not None else DATA_DIR / "default_gains.json"
+    normal: PDTrackingParameters = load_gains(gains_path)
+    profile = normal_torque_profile(str(gains_path), reference) if intact == "replay" else None
+    controller = AmputeeController(gait_model, reference, normal, prosthesis, side=side, intact=intact,
+                                   torque_profile=profile)
+    options = SimulationOptions(
+        dt_s=dt_s or SimulationOptions().dt_s,
+        duration_s=(cycles + 1) * reference.cycle_s * 1.5,
+        stop_after_strides=cycles,
+    )
+    result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
+                                      progress=progress)
+    return ProsthesisWalk(result, compute_metrics(result, reference, gait_model.total_mass_kg), side)
+
+
+def load_prosthesis_parameters(path: Path) -> tuple[ProsthesisParameters, dict]:
+    """Prosthesis parameters from a file with a ``prosthesis`` object; also returns the whole document."""
+    document = read_json(Path(path), "prosthesis parameters")
+    if "prosthesis" not in document:
+        raise ConfigError(f"prosthesis parameters file {path} has no 'prosthesis' object")
+    return ProsthesisParameters.from_dict(document["prosthesis"], source=str(path)), document
+
+
+def shipped_prosthesis(kind: str) -> tuple[ProsthesisParameters, dict]:
+    """The shipped optimised prosthesis of knee type ``kind``."""
+    if kind not in SHIPPED_PROSTHESES:
+        raise ConfigError(f"knee type {kind!r}: expected one of {', '.join(SHIPPED_PROSTHESES)}")
+    return load_prosthesis_parameters(SHIPPED_PROSTHESES[kind])

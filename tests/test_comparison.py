@@ -1,0 +1,81 @@
+"""``amputee-gait compare``: the normal walk beside prostheses, on any prosthetic URDF."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+from amputee_gait.cli import main
+from amputee_gait.controllers.prosthesis import ProsthesisParameters
+from amputee_gait.prosthesis_urdf import load_prosthetic_model
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _generator():
+    spec = importlib.util.spec_from_file_location("gen", ROOT / "tools" / "generate_prosthesis_urdf.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def variant(tmp_path_factory):
+    """A left-side prosthesis with a shorter pylon, a lighter knee and a wider damper."""
+    path = tmp_path_factory.mktemp("variant") / "variant.urdf"
+    argv = ["--out", str(path), "--side", "left", "--pylon-length-m", "0.42", "--knee-unit-mass-kg", "0.9",
+            "--damper-a-m", "0.045"]
+    assert _generator().main(argv) == 0
+    return path
+
+
+@pytest.fixture(scope="module")
+def params_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("params") / "hydraulic.json"
+    params = ProsthesisParameters(knee="hydraulic", knee_stance=1e6, knee_swing=2e4)
+    path.write_text(json.dumps({"prosthesis": params.to_dict()}))
+    return path
+
+
+def test_the_variant_is_a_different_prosthesis(variant):
+    gm, side = load_prosthetic_model(variant)
+    assert side == "left"
+    knee_to_ankle = gm.model.jointPlacements[gm.joint_id("left_ankle")].translation[2]
+    assert knee_to_ankle == pytest.approx(-0.42)
+    assert gm.model.inertias[gm.joint_id("left_knee")].mass == pytest.approx(0.9 + 0.4)
+
+
+def test_compare_runs_a_urdf_variant_without_code_changes(variant, params_file, tmp_path, capsys):
+    out = tmp_path / "cmp"
+    argv = ["compare", "--out", str(out), "--model", str(variant), "--model", "transfemoral",
+            "--prosthesis", str(params_file), "--cycles", "3", "--quiet"]
+    assert main(argv) == 0
+    table = capsys.readouterr().out
+    comparison = json.loads((out / "comparison.json").read_text())
+    entries = comparison["prostheses"]
+    assert set(entries) == {"hydraulic@variant", "hydraulic@transfemoral"}
+    variant_entry = entries["hydraulic@variant"]
+    assert variant_entry["prosthetic_side"] == "left"
+    assert Path(variant_entry["model"]) == variant
+    for entry in entries.values():
+        for key in ("knee_mean_abs_diff_deg", "ankle_mean_abs_diff_deg", "fell", "cycles_completed"):
+            assert key in entry
+        assert entry["paper_knee_mean_abs_diff_deg"] == 5.9
+        assert entry["paper_ankle_mean_abs_diff_deg"] == 11.0
+    assert comparison["normal"]["cycles_completed"] == 3
+    assert (out / "normal" / "trajectory.npz").is_file()
+    assert (out / "hydraulic_at_variant" / "trajectory.npz").is_file()
+    assert "hydraulic@variant" in table and "5.9" in table
+
+
+def test_compare_refuses_a_normal_model_and_bad_files(params_file, tmp_path, capsys):
+    assert main(["compare", "--out", str(tmp_path / "a"), "--model", "normal", "--prosthesis", str(params_file),
+                 "--quiet"]) == 2
+    assert "mechanism frames" in capsys.readouterr().err
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"prosthesis": {"knee": "hydraulic", "knee_stance": "stiff"}}))
+    assert main(["compare", "--out", str(tmp_path / "b"), "--prosthesis", str(bad), "--quiet"]) == 2
+    assert "knee_stance" in capsys.readouterr().err
