@@ -1,0 +1,130 @@
+"""``kind = "normal"``: fit the PD tracking controller of the normal walk (paper sec. 2.1, Fig. 3).
+
+Job sections::
+
+    [model]
+    name = "normal"            # a shipped model, or a URDF path relative to the job file
+    reference = "winter1991"   # winter1991 | winter_a1 | a normative CSV path
+    [parameters]               # see gain_parameters.py
+    free = { k_hip = { low = 500.0, high = 5000.0 }, ... }
+    fixed = { hat_mode = "residual", ... }
+    [cost]                     # see walk_cost.py
+    joint_weights = { hip = 1.0, knee = 1.0, ankle = 1.0, hat = 1.0 }
+    fall_penalty_deg = 100.0
+    [simulation]
+    cycles = 6                 # gait cycles simulated; the first is not scored
+    dt_s = 5e-4                # RK4 step, s
+
+The cost runs :func:`~amputee_gait.walk.simulate_walk` and scores it with
+:func:`~.walk_cost.walk_cost`; the best parameters are written as ``gains.json``,
+which ``amputee-gait simulate --gains`` reads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+
+from ..errors import AmputeeGaitError, ConfigError
+from ..io import save_gains
+from ..model import GaitModel, load_model, shipped_models
+from ..reference import SHIPPED as SHIPPED_REFERENCES
+from ..reference import GaitReference, load_reference
+from ..runs import TIME_PER_CYCLE_MARGIN
+from ..simulation import SimulationOptions
+from ..walk import simulate_walk
+from .gain_parameters import GainParameterisation, parse_gain_parameters
+from .problem import Evaluation, FreeParameter
+from .toml_tables import Table
+from .walk_cost import WalkCostWeights, parse_walk_cost, walk_cost
+
+# Loaded once per process (model, reference): a worker evaluates thousands of walks.
+_LOADED: dict[tuple[str, str], tuple[GaitModel, GaitReference]] = {}
+
+
+def _load(model: str, reference: str) -> tuple[GaitModel, GaitReference]:
+    key = (model, reference)
+    if key not in _LOADED:
+        _LOADED[key] = (load_model(model), load_reference(reference))
+    return _LOADED[key]
+
+
+@dataclass(frozen=True)
+class NormalGaitProblem:
+    """The normal walk's gains as an optimisation problem (picklable: paths and numbers only).
+
+    Attributes:
+        model: shipped model name or absolute URDF path.
+        reference: shipped reference name or absolute CSV path.
+        parameterisation: free parameters and the fixed rest of the controller.
+        weights: the cost's weights.
+        cycles: gait cycles simulated (the first is not scored).
+        dt_s: RK4 step, s.
+    """
+
+    kind: ClassVar[str] = "normal"
+    model: str
+    reference: str
+    parameterisation: GainParameterisation
+    weights: WalkCostWeights
+    cycles: int = 6
+    dt_s: float = SimulationOptions.dt_s
+
+    @property
+    def free(self) -> tuple[FreeParameter, ...]:
+        return self.parameterisation.free
+
+    def evaluate(self, x: np.ndarray) -> Evaluation:
+        gait_model, reference = _load(self.model, self.reference)
+        parameters = self.parameterisation.controller_parameters(x)
+        cycle_s = parameters.cycle_s or reference.cycle_s
+        options = SimulationOptions(
+            dt_s=self.dt_s,
+            duration_s=(self.cycles + 1) * cycle_s * TIME_PER_CYCLE_MARGIN,
+            stop_after_strides=self.cycles,
+        )
+        result = simulate_walk(gait_model, reference, parameters, options)
+        cost, terms = walk_cost(
+            result, reference, self.weights, gait_model.total_mass_kg, self.cycles, cycle_s,
+            parameters.hat_pitch_target_rad,
+        )
+        return Evaluation(cost=cost, metrics=terms)
+
+    def to_dict(self) -> dict:
+        return {
+            "model": {"name": self.model, "reference": self.reference},
+            "parameters": self.parameterisation.to_dict(),
+            "cost": self.weights.to_dict(),
+            "simulation": {"cycles": self.cycles, "dt_s": self.dt_s},
+        }
+
+    def write_outputs(self, out_dir: Path, x: np.ndarray, provenance: dict) -> list[str]:
+        save_gains(Path(out_dir) / "gains.json", self.parameterisation.controller_parameters(x), provenance)
+        return ["gains.json"]
+
+
+def parse_problem(root: Table, base_dir: Path) -> NormalGaitProblem:
+    """The ``normal`` kind's sections of a job file (see the module docstring)."""
+    section = root.table("model")
+    model = section.string("name", "normal")
+    if model not in shipped_models():
+        model = str((base_dir / model).resolve())
+    reference = section.string("reference", "winter1991")
+    if reference not in SHIPPED_REFERENCES:
+        reference = str((base_dir / reference).resolve())
+    section.finish()
+    # Load now: a bad model or reference is reported before any evaluation, naming the file.
+    try:
+        _load(model, reference)
+    except AmputeeGaitError as exc:
+        raise ConfigError(f"{root.source}: model: {exc}") from None
+    parameterisation = parse_gain_parameters(root.table("parameters", required=True))
+    weights = parse_walk_cost(root.table("cost"))
+    simulation = root.table("simulation")
+    cycles = simulation.integer("cycles", NormalGaitProblem.cycles, minimum=2)
+    dt_s = simulation.number("dt_s", NormalGaitProblem.dt_s, positive=True, maximum=0.01)
+    simulation.finish()
+    return NormalGaitProblem(model, reference, parameterisation, weights, cycles, dt_s)

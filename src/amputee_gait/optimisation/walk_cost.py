@@ -1,0 +1,149 @@
+"""The cost of a simulated walk: tracking error, a graded fall penalty, effort and the HAT residual.
+
+All terms are in degrees, so they add up: ::
+
+    cost = tracking_deg + fall_penalty_deg + w_effort * effort_rms_nm + w_residual * residual_hat_rms_nm
+
+* ``tracking_deg``: weighted mean, over the joints, of the stride-normalised RMS
+  angle error over the cycles after the first (:func:`~amputee_gait.metrics.compute_metrics`);
+  ``hat`` is the RMS of the HAT pitch about its target over the same right
+  strides. A joint without an analysed stride is left out of the mean (with 2
+  cycles the left leg has none); with none at all the term is the fall penalty.
+* ``fall_penalty_deg``: P x (1 - progress) for a walk that fell, where progress is
+  the time reached over the planned ``cycles`` x cycle time, so earlier falls
+  cost more; a walk that did not fall but completed fewer strides than planned
+  pays P x (1 - strides completed / planned).
+* ``effort_rms_nm``: RMS of the six leg joints' torques over the whole walk, N*m.
+* ``residual_hat_rms_nm``: RMS of the HAT torque applied from the world, N*m.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..metrics import compute_metrics
+from ..model import LEG_JOINTS
+from ..reference import GaitReference
+from ..simulation import SimulationResult
+from .toml_tables import Table
+
+WEIGHTED_JOINTS = LEG_JOINTS + ("hat",)
+TIED_WEIGHTS = {kind: (f"right_{kind}", f"left_{kind}") for kind in ("hip", "knee", "ankle")}
+
+
+@dataclass(frozen=True)
+class WalkCostWeights:
+    """How the terms of the walk cost are weighted.
+
+    Attributes:
+        joint_weights: (joint, weight) for the six leg joints and ``hat``; dimensionless.
+        fall_penalty_deg: P, the penalty of a fall at t = 0, deg.
+        effort_weight_deg_per_nm: weight of the RMS leg torque, deg per N*m.
+        residual_hat_weight_deg_per_nm: weight of the RMS residual HAT torque, deg per N*m.
+    """
+
+    joint_weights: tuple[tuple[str, float], ...] = tuple((joint, 1.0) for joint in WEIGHTED_JOINTS)
+    fall_penalty_deg: float = 100.0
+    effort_weight_deg_per_nm: float = 0.0
+    residual_hat_weight_deg_per_nm: float = 0.0
+
+    def to_dict(self) -> dict:
+        return {
+            "joint_weights": dict(self.joint_weights),
+            "fall_penalty_deg": self.fall_penalty_deg,
+            "effort_weight_deg_per_nm": self.effort_weight_deg_per_nm,
+            "residual_hat_weight_deg_per_nm": self.residual_hat_weight_deg_per_nm,
+        }
+
+
+def walk_cost(
+    result: SimulationResult,
+    reference: GaitReference,
+    weights: WalkCostWeights,
+    body_mass_kg: float,
+    cycles: int,
+    cycle_s: float,
+    hat_pitch_target_rad: float,
+) -> tuple[float, dict]:
+    """Cost of ``result`` (see the module docstring) and its terms as a JSON-ready dict.
+
+    Args:
+        cycles: gait cycles the walk was planned to complete.
+        cycle_s: the cycle time the controller played the reference at, s.
+        hat_pitch_target_rad: the HAT pitch the controller aimed for, rad.
+    """
+    metrics = compute_metrics(result, reference, body_mass_kg)
+    errors = dict(metrics.rms_error_deg)
+    errors["hat"] = _hat_pitch_rms_deg(result, metrics.strides["right"][1:], hat_pitch_target_rad)
+    used = [(w, errors[j]) for j, w in weights.joint_weights if w > 0 and math.isfinite(errors[j])]
+    if used:
+        tracking = sum(w * e for w, e in used) / sum(w for w, _ in used)
+    else:
+        tracking = weights.fall_penalty_deg
+    if result.fell:
+        progress = result.duration_s / (cycles * cycle_s)
+    else:
+        progress = metrics.cycles_completed / cycles
+    fall_penalty = weights.fall_penalty_deg * (1.0 - min(1.0, progress))
+    legs = [result.column(joint) for joint in LEG_JOINTS]
+    effort = float(np.sqrt(np.mean(result.tau[:, legs] ** 2))) if len(result.t) else 0.0
+    residual = metrics.residual_hat_rms_nm if math.isfinite(metrics.residual_hat_rms_nm) else 0.0
+    cost = (tracking + fall_penalty + weights.effort_weight_deg_per_nm * effort
+            + weights.residual_hat_weight_deg_per_nm * residual)
+    terms = {
+        "tracking_deg": tracking,
+        "fall_penalty_deg": fall_penalty,
+        "effort_rms_nm": effort,
+        "residual_hat_rms_nm": residual,
+        "rms_error_deg": errors,
+        "status": result.status,
+        "duration_s": result.duration_s,
+        "cycles_completed": metrics.cycles_completed,
+        "mean_speed_m_s": metrics.mean_speed_m_s,
+        "stride_time_s": metrics.stride_time_s,
+    }
+    return float(cost), terms
+
+
+def _hat_pitch_rms_deg(result: SimulationResult, strides: list[tuple[float, float]], target_rad: float) -> float:
+    """RMS of the HAT pitch about its target from the first analysed right stride to the last, deg."""
+    if not strides:
+        return math.nan
+    window = (result.t >= strides[0][0]) & (result.t <= strides[-1][1])
+    pitch = result.q[window, result.column("root_pitch")]
+    return math.degrees(float(np.sqrt(np.mean((pitch - target_rad) ** 2)))) if pitch.size else math.nan
+
+
+def parse_walk_cost(table: Table) -> WalkCostWeights:
+    """The ``[cost]`` section: ``joint_weights`` (per joint, or ``hip``/``knee``/``ankle`` for
+    both sides), ``fall_penalty_deg``, ``effort_weight_deg_per_nm``, ``residual_hat_weight_deg_per_nm``."""
+    d = WalkCostWeights()
+    weights = dict(d.joint_weights)
+    weight_table = table.table("joint_weights")
+    set_by: dict[str, str] = {}
+    for name in weight_table.names():
+        joints = TIED_WEIGHTS.get(name, (name,))
+        if joints[0] not in weights:
+            known = ", ".join(WEIGHTED_JOINTS + tuple(TIED_WEIGHTS))
+            raise weight_table.error(name, f"unknown joint (known: {known})")
+        value = weight_table.number(name, minimum=0.0)
+        for joint in joints:
+            if joint in set_by:
+                raise weight_table.error(name, f"sets {joint}, which cost.joint_weights.{set_by[joint]} already sets")
+            set_by[joint] = name
+            weights[joint] = value
+    if not any(weights.values()):
+        raise weight_table.error("", "every weight is 0: at least one joint must be tracked")
+    parsed = WalkCostWeights(
+        joint_weights=tuple((joint, weights[joint]) for joint in WEIGHTED_JOINTS),
+        fall_penalty_deg=table.number("fall_penalty_deg", d.fall_penalty_deg, positive=True),
+        effort_weight_deg_per_nm=table.number("effort_weight_deg_per_nm", d.effort_weight_deg_per_nm, minimum=0.0),
+        residual_hat_weight_deg_per_nm=table.number(
+            "residual_hat_weight_deg_per_nm", d.residual_hat_weight_deg_per_nm, minimum=0.0
+        ),
+    )
+    table.finish()
+    return parsed
