@@ -1,0 +1,133 @@
+"""One map interface over three back-ends: serial, a local process pool, a Dask cluster.
+
+Each back-end runs ``fn(item)`` for a list of items and yields ``(index, result)``
+as each finishes, in completion order, so the caller can log every evaluation
+the moment it is done (a killed job loses only the evaluations still running).
+The caller puts results back in item order, so the optimiser's trajectory does
+not depend on the back-end or on the order in which evaluations finish.
+
+``fn`` must pickle (a top-level function, or a ``functools.partial`` of one).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Protocol
+
+from ..errors import ConfigError
+
+DASK_INSTALL_HINT = "install it with: pip install 'amputee-gait[dask]'  (or: pip install 'dask[distributed]')"
+DASK_CONNECT_TIMEOUT_S = 30
+
+
+class EvaluationMap(Protocol):
+    """What the evaluator needs of a back-end."""
+
+    description: str
+
+    def imap_unordered(self, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
+        """Yield ``(i, fn(items[i]))`` for every item as it completes; an error in ``fn`` is raised."""
+
+    def close(self) -> None:
+        """Release the workers (or the connection)."""
+
+
+class _Closing:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class SerialMap(_Closing):
+    """Evaluate in this process, one item after another."""
+
+    description = "serial"
+
+    def imap_unordered(self, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
+        for i, item in enumerate(items):
+            yield i, fn(item)
+
+    def close(self) -> None:
+        pass
+
+
+class ProcessPoolMap(_Closing):
+    """A pool of ``workers`` local processes.
+
+    Processes are started with "spawn", not "fork": the parent runs threads
+    (tqdm's monitor, possibly Dask's), and forking a threaded process can copy a
+    lock held by another thread and hang the child.
+    """
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        self.description = f"process pool, {workers} workers"
+        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+
+    def imap_unordered(self, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
+        # One task per item (not chunks): walks that fall end early, and single
+        # tasks keep both cores busy until the last evaluation of a generation.
+        futures = {self._pool.submit(fn, item): i for i, item in enumerate(items)}
+        pending = set(futures)
+        try:
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    yield futures[future], future.result()
+        finally:
+            for future in pending:
+                future.cancel()
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskMap(_Closing):
+    """A Dask distributed cluster, reached through its scheduler's address.
+
+    The workers need the same amputee-gait (and dependencies) installed; start
+    them with one thread each (``dask worker ADDRESS --nthreads 1``): the
+    simulation holds the GIL, so threads in one worker do not run in parallel.
+    """
+
+    def __init__(self, address: str):
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ConfigError(f"--scheduler needs Dask's distributed scheduler, which is not installed; "
+                              f"{DASK_INSTALL_HINT}") from None
+        try:
+            self._client = Client(address, timeout=DASK_CONNECT_TIMEOUT_S)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ConfigError(f"--scheduler {address}: cannot connect to a Dask scheduler there ({exc})") from None
+        self.description = f"Dask scheduler {address}"
+
+    def imap_unordered(self, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
+        from distributed import as_completed
+
+        # pure=False: every item is its own task, even if two are equal.
+        futures = self._client.map(fn, items, pure=False)
+        index = {future.key: i for i, future in enumerate(futures)}
+        try:
+            for future in as_completed(futures):
+                yield index[future.key], future.result()
+        finally:
+            self._client.cancel([future for future in futures if not future.done()])
+
+    def close(self) -> None:
+        self._client.close()
+
+
+def open_map(workers: int = 1, scheduler: str | None = None) -> SerialMap | ProcessPoolMap | DaskMap:
+    """The back-end for ``--workers N`` (N > 1: a process pool) or ``--scheduler ADDRESS``."""
+    if workers < 1:
+        raise ConfigError(f"--workers {workers}: expected a number of processes >= 1")
+    if scheduler is not None:
+        if workers != 1:
+            raise ConfigError("give either --workers (a local process pool) or --scheduler (a Dask cluster), not both")
+        return DaskMap(scheduler)
+    return ProcessPoolMap(workers) if workers > 1 else SerialMap()

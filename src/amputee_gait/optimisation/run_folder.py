@@ -1,0 +1,111 @@
+"""The output folder of a job: refuse to overwrite, record the job, check it on resume.
+
+``OUT/job.json`` (written atomically before the first evaluation) records the
+parsed job, its hash and the versions of the package and its numerical
+dependencies. ``--resume`` continues only the same job on the same versions:
+anything else could answer the optimiser from a log of a different cost and
+silently produce a result that no uninterrupted run would give.
+"""
+
+from __future__ import annotations
+
+import platform
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import ConfigError
+from ..io import read_json, write_json
+from .jobs import Job
+
+JOB_RECORD = "job.json"
+LOG = "evaluations.jsonl"
+RESULT = "result.json"
+
+
+def dependency_versions() -> dict[str, str]:
+    """Versions that can change a cost or the optimiser's trajectory."""
+    import numba
+    import numpy
+    import pinocchio
+    import scipy
+
+    from .. import __version__
+
+    return {
+        "amputee_gait": __version__,
+        "numpy": numpy.__version__,
+        "scipy": scipy.__version__,
+        "pinocchio": pinocchio.__version__,
+        "numba": numba.__version__,
+        "python": platform.python_version(),
+    }
+
+
+@dataclass(frozen=True)
+class RunFolder:
+    """A prepared output folder.
+
+    Attributes:
+        path: the folder.
+        resumed: True if it held a previous run of the same job.
+        versions: :func:`dependency_versions` of this run.
+    """
+
+    path: Path
+    resumed: bool
+    versions: dict
+
+    @property
+    def log_path(self) -> Path:
+        return self.path / LOG
+
+    @property
+    def result_path(self) -> Path:
+        return self.path / RESULT
+
+
+def prepare_run_folder(out_dir: Path, job: Job, resume: bool) -> RunFolder:
+    """Make ``out_dir`` ready for ``job``: a fresh run, or (``resume``) a continuation.
+
+    ``resume`` on a missing or empty folder starts the job afresh, so a batch
+    system can requeue the same ``--resume`` command whether or not the job had started.
+    """
+    out_dir = Path(out_dir)
+    versions = dependency_versions()
+    # A temporary file of an atomic write cut short by a kill is not a run's file.
+    existing = sorted(
+        p.name for p in (out_dir.iterdir() if out_dir.is_dir() else ())
+        if not (p.name.startswith(".") and p.name.endswith(".tmp"))
+    )
+    if existing and not resume:
+        raise ConfigError(
+            f"output folder {out_dir} is not empty ({', '.join(existing[:4])}{', ...' if len(existing) > 4 else ''}): "
+            "pass --resume to continue the job recorded there, or choose another --out"
+        )
+    if existing:
+        record_path = out_dir / JOB_RECORD
+        if not record_path.is_file():
+            raise ConfigError(f"cannot resume in {out_dir}: it has no {JOB_RECORD}, so it holds no job; "
+                              "choose another --out")
+        record = read_json(record_path, "job record")
+        if record.get("job_sha256") != job.sha256:
+            raise ConfigError(
+                f"cannot resume in {out_dir}: the job in {job.source or 'this job'} differs from the one recorded in "
+                f"{record_path} (hash {str(record.get('job_sha256'))[:12]}... vs {job.sha256[:12]}...); resume with "
+                "the same job file, or start the changed job with another --out"
+            )
+        if record.get("versions") != versions:
+            raise ConfigError(
+                f"cannot resume in {out_dir}: it was started with {record.get('versions')}, this is {versions}; "
+                "logged costs may not match this version: resume with the versions it was started with, "
+                "or start again with another --out"
+            )
+        return RunFolder(out_dir, resumed=True, versions=versions)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_json(out_dir / JOB_RECORD, {
+        "job": job.to_dict(),
+        "job_sha256": job.sha256,
+        "job_file": str(job.source) if job.source else None,
+        "versions": versions,
+    })
+    return RunFolder(out_dir, resumed=False, versions=versions)
