@@ -13,6 +13,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import AmputeeGaitError, ConfigError
+from .visualisation.commands import add_plot_parser, add_replay_parser
 
 
 def _positive_int(text: str) -> int:
@@ -79,6 +80,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_simulate(sub)
     _add_compare(sub)
+    add_replay_parser(sub)
+    add_plot_parser(sub)
     _add_bench(sub)
     return parser
 
