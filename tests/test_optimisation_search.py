@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from amputee_gait.errors import ConfigError
+from amputee_gait.optimisation.evaluation_log import EvaluationLog
 from amputee_gait.optimisation.evaluator import EvaluationError
 from amputee_gait.optimisation.jobs import Job, parse_job
 from amputee_gait.optimisation.search import run_job
@@ -183,3 +184,10 @@ def test_a_non_finite_cost_is_an_error_not_a_silent_result(tmp_path):
 
     with pytest.raises(EvaluationError, match="must be finite"):
         run_job(dataclasses.replace(job, problem=NaNProblem(job.problem)), tmp_path / "out")
+
+
+def test_two_runs_cannot_append_to_one_log_at_once(tmp_path):
+    path = tmp_path / "evaluations.jsonl"
+    with EvaluationLog(path, n_parameters=3), pytest.raises(ConfigError, match="in use by another running job"):
+        EvaluationLog(path, n_parameters=3)
+    EvaluationLog(path, n_parameters=3).close()  # free again once the first is closed

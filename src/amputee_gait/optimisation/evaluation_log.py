@@ -17,6 +17,7 @@ back has the same key, and its cost the same value, as when it was evaluated.
 
 from __future__ import annotations
 
+import fcntl
 import json
 import math
 import os
@@ -57,10 +58,18 @@ class EvaluationLog:
     def __init__(self, path: Path, n_parameters: int):
         self.path = Path(path)
         self.n_parameters = n_parameters
-        self.records: dict[str, Evaluation] = self._replay() if self.path.exists() else {}
-        self.n_replayed = len(self.records)
         # Held open for the life of the log (closed by close() / the with block).
         self._file = open(self.path, "ab")  # noqa: SIM115
+        try:
+            # Two runs appending to one log would interleave their evaluations.
+            # The lock dies with its process, so a killed run leaves none behind.
+            fcntl.flock(self._file.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self._file.close()
+            raise ConfigError(f"{self.path} is in use by another running job; wait for it to end, "
+                              "or use another --out") from None
+        self.records: dict[str, Evaluation] = self._replay()
+        self.n_replayed = len(self.records)
 
     def _replay(self) -> dict[str, Evaluation]:
         payload = self.path.read_bytes()

@@ -12,6 +12,7 @@ not depend on the back-end or on the order in which evaluations finish.
 from __future__ import annotations
 
 import multiprocessing
+import os
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Protocol
@@ -55,18 +56,33 @@ class SerialMap(_Closing):
         pass
 
 
+# Set in each pool worker before it imports numpy: the pool already has one
+# process per core, so BLAS/OpenMP thread pools would only oversubscribe the
+# cores (Dask's nanny sets the same for its workers).
+ONE_THREAD_ENVIRONMENT = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def _one_thread_per_worker() -> None:
+    os.environ.update(ONE_THREAD_ENVIRONMENT)
+
+
 class ProcessPoolMap(_Closing):
     """A pool of ``workers`` local processes.
 
     Processes are started with "spawn", not "fork": the parent runs threads
     (tqdm's monitor, possibly Dask's), and forking a threaded process can copy a
-    lock held by another thread and hang the child.
+    lock held by another thread and hang the child. A spawned worker imports
+    numpy only when it unpickles its first task, after its initializer has run.
+    As with any spawned pool, a script that uses it must guard its entry point
+    with ``if __name__ == "__main__":`` (the ``amputee-gait`` command does).
     """
 
     def __init__(self, workers: int):
         self.workers = workers
         self.description = f"process pool, {workers} workers"
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        self._pool = ProcessPoolExecutor(
+            max_workers=workers, mp_context=multiprocessing.get_context("spawn"), initializer=_one_thread_per_worker
+        )
 
     def imap_unordered(self, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
         # One task per item (not chunks): walks that fall end early, and single
@@ -94,14 +110,14 @@ class DaskMap(_Closing):
     simulation holds the GIL, so threads in one worker do not run in parallel.
     """
 
-    def __init__(self, address: str):
+    def __init__(self, address: str, connect_timeout_s: float = DASK_CONNECT_TIMEOUT_S):
         try:
             from distributed import Client
         except ImportError:
             raise ConfigError(f"--scheduler needs Dask's distributed scheduler, which is not installed; "
                               f"{DASK_INSTALL_HINT}") from None
         try:
-            self._client = Client(address, timeout=DASK_CONNECT_TIMEOUT_S)
+            self._client = Client(address, timeout=connect_timeout_s)
         except (OSError, TimeoutError, ValueError) as exc:
             raise ConfigError(f"--scheduler {address}: cannot connect to a Dask scheduler there ({exc})") from None
         self.description = f"Dask scheduler {address}"

@@ -9,6 +9,8 @@ asked for, is told exactly the same costs, and ends where an uninterrupted run
 ends, whatever back-end evaluated them.
 
 ``OUT/result.json`` is written last, atomically: if it exists, the job finished.
+Its ``wall_time_s`` is this run's (since the resume, for a resumed one);
+``compute_time_s`` sums the wall times of every logged evaluation.
 """
 
 from __future__ import annotations
@@ -73,6 +75,7 @@ def run_job(
         if local is not None:
             candidates.append(local)
         best_cost, best_x = min(candidates, key=lambda c: c[0])
+        evaluator(best_x)  # answered by the log (the optimisers report points they evaluated)
         best = evaluator.evaluation(best_x)
         n_evaluations = len(log.records)
         compute_time_s = sum(e.wall_time_s for e in log.records.values())
@@ -119,13 +122,12 @@ def run_job(
         "files": [RESULT, JOB_RECORD, LOG, *outputs],
     }
     write_json(folder.result_path, result)
-    logger.info("best cost %.6g after %d evaluations; wrote %s", best_cost, n_evaluations, folder.result_path)
     return result
 
 
 def _differential_evolution(job: Job, evaluator: CachedEvaluator, progress: Progress, history: list, started: float):
     settings = job.differential_evolution
-    progress.phase = f"DE generation 0/{settings.maxiter}"
+    progress.phase = "DE initial population"
 
     def callback(intermediate_result):  # SciPy passes the OptimizeResult only to a parameter of this name
         generation = len(history) + 1
@@ -136,7 +138,7 @@ def _differential_evolution(job: Job, evaluator: CachedEvaluator, progress: Prog
         })
         logger.info("generation %d/%d: best cost %.6g, population mean %.4g, %d evaluations, %.0f s",
                     generation, settings.maxiter, best, mean, evaluator.calls, time.perf_counter() - started)
-        progress.phase = f"DE generation {generation}/{settings.maxiter}"
+        progress.phase = f"DE generation {generation + 1}/{settings.maxiter}"
 
     return differential_evolution(
         evaluator,
