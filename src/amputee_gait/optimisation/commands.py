@@ -1,0 +1,81 @@
+"""``amputee-gait optimise normal --job FILE [--out DIR] [--workers N | --scheduler ADDRESS] [--resume]``.
+
+:func:`add_optimise_parser` registers the command on the CLI's subparsers; its
+handler returns the exit code and raises :class:`AmputeeGaitError` for bad
+input, which the CLI prints as one line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+
+# optimise <problem>: the command names the job kind it runs (issue 4 adds "prosthesis").
+COMMAND_KINDS = {"normal": "fit the PD tracking gains of the normal walk (paper sec. 2.1)"}
+
+
+def _process_count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
+    return value
+
+
+def add_optimise_parser(subparsers) -> argparse.ArgumentParser:
+    """Add ``optimise`` and its per-kind subcommands to ``subparsers``."""
+    parser = subparsers.add_parser("optimise", help="run an optimisation job file (resumable, parallel)")
+    kinds = parser.add_subparsers(dest="problem", required=True, metavar="PROBLEM")
+    for kind, help_text in COMMAND_KINDS.items():
+        p = kinds.add_parser(kind, help=help_text, description=help_text)
+        p.add_argument("--job", type=Path, required=True, help=f"TOML job file (e.g. jobs/{kind}.toml)")
+        p.add_argument("--out", type=Path, default=None, help="output folder (default: the job's [output] folder)")
+        where = p.add_mutually_exclusive_group()
+        where.add_argument("--workers", type=_process_count, default=1,
+                           help="evaluate in N local processes (default 1: in this process)")
+        where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                           help="evaluate on a Dask cluster, e.g. tcp://10.0.0.5:8786 (needs amputee-gait[dask])")
+        p.add_argument("--resume", action="store_true",
+                       help="continue the job in the output folder, reusing its finished evaluations")
+        p.add_argument("--quiet", action="store_true", help="no progress bar and no per-generation log lines")
+        p.set_defaults(handler=run_optimise, kind=kind)
+    return parser
+
+
+def run_optimise(args) -> int:
+    """Handler of ``optimise <kind>``."""
+    from tqdm.contrib.logging import logging_redirect_tqdm
+
+    from .jobs import load_job
+    from .parallel import open_map
+    from .search import run_job
+
+    job = load_job(args.job)
+    if job.kind != args.kind:
+        raise ConfigError(f"job file {args.job} has kind = {job.kind!r}; `optimise {args.kind}` runs "
+                          f"kind = {args.kind!r} jobs")
+    package_logger = _log_to_stderr(logging.WARNING if args.quiet else logging.INFO)
+    with open_map(args.workers, args.scheduler) as evaluation_map, logging_redirect_tqdm([package_logger]):
+        result = run_job(job, args.out, evaluation_map, resume=args.resume, show_progress=not args.quiet)
+    out = args.out or job.output_dir
+    print(f"best cost {result['best_cost']:.6g} after {result['n_evaluations']} evaluations "
+          f"({result['wall_time_s']:.0f} s)")
+    print(f"wrote {', '.join(str(out / name) for name in result['files'])}")
+    return 0
+
+
+def _log_to_stderr(level: int) -> logging.Logger:
+    """Send the package's log lines to stderr, unless the caller has given it a handler already."""
+    package_logger = logging.getLogger("amputee_gait")
+    package_logger.setLevel(level)
+    if not package_logger.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(asctime)s %(message)s", "%H:%M:%S"))
+        package_logger.addHandler(handler)
+    return package_logger

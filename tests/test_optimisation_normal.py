@@ -1,0 +1,191 @@
+"""``optimise normal`` end to end on a tiny budget: the real walk cost, the gains file, kill -9 and resume."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from amputee_gait.cli import main as cli_main
+from amputee_gait.errors import ConfigError
+from amputee_gait.io import load_gains
+from amputee_gait.model import LEG_JOINTS, load_model
+from amputee_gait.optimisation.commands import add_optimise_parser
+from amputee_gait.optimisation.jobs import load_job
+from amputee_gait.optimisation.walk_cost import WalkCostWeights, walk_cost
+from amputee_gait.reference import load_reference
+from amputee_gait.simulation import SimulationResult
+
+# 2 free gains, population 5, 3 generations, 4 refinement steps: about 24 walks of 2 cycles.
+TINY_JOB = textwrap.dedent("""\
+    kind = "normal"
+    seed = 5
+    [parameters.free]
+    k_knee = { low = 2000.0, high = 6000.0 }
+    c_knee = { low = 10.0, high = 60.0 }
+    [parameters.fixed]
+    k_hip = 3500.0
+    k_ankle = 3000.0
+    c_hip = 110.0
+    c_ankle = 48.0
+    k_hat = 4000.0
+    c_hat = 570.0
+    swing_extra_hip_rad = 0.1
+    swing_extra_ankle_rad = 0.075
+    phase_reset = false
+    [cost]
+    residual_hat_weight_deg_per_nm = 0.01
+    [simulation]
+    cycles = 2
+    [optimiser.differential_evolution]
+    popsize = 2
+    maxiter = 3
+    [optimiser.local]
+    maxfev = 4
+    """)
+SAME_KEYS = ("best_params", "best_cost", "n_evaluations", "n_objective_calls", "history", "best_metrics", "job_sha256")
+RUNNER = textwrap.dedent("""\
+    import argparse, sys
+    from amputee_gait.optimisation.commands import add_optimise_parser
+    parser = argparse.ArgumentParser()
+    add_optimise_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(sys.argv[1:])
+    sys.exit(args.handler(args))
+    """)
+
+
+def optimise(argv: list[str]) -> int:
+    """``amputee-gait optimise ...`` through this package's own parser (the CLI wires the same)."""
+    parser = argparse.ArgumentParser()
+    add_optimise_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["optimise", *argv])
+    return args.handler(args)
+
+
+def same(result: dict) -> dict:
+    return {key: result[key] for key in SAME_KEYS}
+
+
+@pytest.fixture(scope="module")
+def job_file(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("job") / "tiny.toml"
+    path.write_text(TINY_JOB)
+    return path
+
+
+@pytest.fixture(scope="module")
+def reference_run(job_file) -> Path:
+    out = job_file.parent / "reference"
+    assert optimise(["normal", "--job", str(job_file), "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def test_the_result_has_the_documented_keys_and_the_walk_metrics(reference_run):
+    result = json.loads((reference_run / "result.json").read_text())
+    for key in ("best_params", "best_cost", "n_evaluations", "wall_time_s", "history", "job", "versions", "seed"):
+        assert key in result
+    assert set(result["best_params"]) == {"k_knee", "c_knee"}
+    assert result["best_metrics"]["status"] == "completed"
+    assert result["best_cost"] == pytest.approx(
+        result["best_metrics"]["tracking_deg"] + 0.01 * result["best_metrics"]["residual_hat_rms_nm"]
+    )
+    lines = (reference_run / "evaluations.jsonl").read_text().splitlines()
+    assert len(lines) == result["n_evaluations"]
+
+
+def test_the_gains_file_is_the_best_controller_and_simulate_reads_it(reference_run, job_file, tmp_path):
+    best = json.loads((reference_run / "result.json").read_text())["best_params"]
+    job = load_job(job_file)
+    assert load_gains(reference_run / "gains.json") == job.problem.parameterisation.controller_parameters(
+        [best["k_knee"], best["c_knee"]]
+    )
+    out = tmp_path / "walk"
+    assert cli_main(["simulate", "--gains", str(reference_run / "gains.json"), "--cycles", "2", "--out", str(out),
+                     "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["controller"]["gains"]["stiffness_nm_per_rad"][1] == best["k_knee"]
+
+
+def test_a_job_killed_with_sigkill_resumes_to_the_uninterrupted_result(reference_run, job_file, tmp_path):
+    out = tmp_path / "killed"
+    command = [sys.executable, "-c", RUNNER, "optimise", "normal", "--job", str(job_file), "--out", str(out),
+               "--workers", "2", "--quiet"]
+    # Its own process group, so the kill takes the pool's workers too, as a batch system's would.
+    process = subprocess.Popen(command, start_new_session=True, stderr=subprocess.PIPE)
+    log = out / "evaluations.jsonl"
+    deadline = time.monotonic() + 60
+    while not (log.exists() and len(log.read_bytes().splitlines()) >= 6):
+        assert process.poll() is None, process.stderr.read().decode()
+        assert time.monotonic() < deadline, "no evaluations logged within 60 s"
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    process.stderr.close()
+    assert not (out / "result.json").exists()
+    logged = len(log.read_bytes().splitlines())
+
+    finished = subprocess.run([*command, "--resume"], check=False, capture_output=True, text=True, timeout=120)
+    assert finished.returncode == 0, finished.stderr
+    resumed = json.loads((out / "result.json").read_text())
+    reference = json.loads((reference_run / "result.json").read_text())
+    assert same(resumed) == same(reference)
+    assert logged < reference["n_evaluations"]  # the kill came mid-job
+    # Nothing finished before the kill was run again (a cut-off last line may be).
+    assert resumed["evaluations_replayed"] >= logged - 1
+    assert resumed["evaluations_run"] == resumed["n_evaluations"] - resumed["evaluations_replayed"]
+    assert (out / "gains.json").read_text().split('"provenance"')[0] == \
+        (reference_run / "gains.json").read_text().split('"provenance"')[0]
+
+
+def test_the_command_refuses_another_kind_and_an_occupied_folder(reference_run, job_file, tmp_path):
+    other = tmp_path / "quadratic.toml"
+    other.write_text('kind = "quadratic"\nseed = 0\n[parameters.free]\na = { low = 0, high = 1 }\n'
+                     "[cost]\noptimum = { a = 0.5 }\n")
+    with pytest.raises(ConfigError, match="`optimise normal` runs kind = 'normal' jobs"):
+        optimise(["normal", "--job", str(other), "--out", str(tmp_path / "q")])
+    with pytest.raises(ConfigError, match="not empty.*--resume"):
+        optimise(["normal", "--job", str(job_file), "--out", str(reference_run), "--quiet"])
+
+
+def standing_result(duration_s: float, status: str, leg_torque_nm: float = 0.0, hat_torque_nm: float = 0.0):
+    """A walk that never takes a step (no heel strikes), then ends with ``status``."""
+    names = load_model().joint_names
+    t = np.arange(0.0, duration_s, 0.01)
+    q = np.zeros((len(t), len(names)))
+    q[:, names.index("root_z")] = 0.9
+    tau = np.zeros_like(q)
+    tau[:, [names.index(j) for j in LEG_JOINTS]] = leg_torque_nm
+    tau[:, names.index("root_pitch")] = hat_torque_nm
+    return SimulationResult(t=t, q=q, v=np.zeros_like(q), tau=tau, grf=np.zeros((len(t), 2, 2)),
+                            joint_names=names, status=status)
+
+
+def test_the_fall_penalty_grows_the_earlier_the_fall_and_effort_and_residual_add_their_weights():
+    reference = load_reference()
+    weights = WalkCostWeights(fall_penalty_deg=100.0, effort_weight_deg_per_nm=0.1,
+                              residual_hat_weight_deg_per_nm=0.01)
+    planned_s = 6 * reference.cycle_s
+
+    def cost(duration_s, status="fell", **torques):
+        return walk_cost(standing_result(duration_s, status, **torques), reference, weights, 75.0, 6,
+                         reference.cycle_s, 0.0)
+
+    early, _ = cost(1.0)
+    late, terms = cost(5.0)
+    assert early > late > 100.0  # no stride to score: the tracking term is the full penalty
+    assert terms["fall_penalty_deg"] == pytest.approx(100.0 * (1 - (5.0 - 0.01) / planned_s), rel=1e-9)
+    # Standing without falling for the whole planned time completes no stride: the full penalty again.
+    standing, terms = cost(planned_s, status="completed")
+    assert terms["fall_penalty_deg"] == 100.0 and terms["cycles_completed"] == 0 and standing == 200.0
+    with_torques, terms = cost(5.0, leg_torque_nm=20.0, hat_torque_nm=30.0)
+    assert terms["effort_rms_nm"] == pytest.approx(20.0) and terms["residual_hat_rms_nm"] == pytest.approx(30.0)
+    assert with_torques == pytest.approx(late + 0.1 * 20.0 + 0.01 * 30.0)
