@@ -56,7 +56,7 @@ class CachedEvaluator:
 
     def __init__(self, problem: Problem, evaluation_map: EvaluationMap, log: EvaluationLog, progress: Progress):
         self.problem = problem
-        self.map_ = evaluation_map
+        self.evaluation_map = evaluation_map
         self.log = log
         self.progress = progress
         self.calls = 0
@@ -88,7 +88,7 @@ class CachedEvaluator:
                 todo.setdefault(key, x)
         todo_keys = list(todo)
         task = partial(evaluate_timed, self.problem)
-        results = self.map_.imap_unordered(task, list(todo.values()))
+        results = self.evaluation_map.imap_unordered(task, list(todo.values()))
         with closing(results):  # on an error, closing the generator cancels the evaluations not started
             while True:
                 try:
