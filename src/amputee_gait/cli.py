@@ -13,6 +13,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import AmputeeGaitError, ConfigError
+from .optimisation.commands import add_optimise_parser
 from .visualisation.commands import add_plot_parser, add_replay_parser
 
 
@@ -79,6 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"amputee-gait {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_simulate(sub)
+    add_optimise_parser(sub)
     _add_compare(sub)
     add_replay_parser(sub)
     add_plot_parser(sub)

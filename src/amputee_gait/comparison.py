@@ -24,8 +24,7 @@ from .prosthesis_walk import (
 )
 from .reference import load_reference
 from .runs import format_number, progress_bar
-from .simulation import SimulationOptions
-from .walk import simulate_walk
+from .walk import simulate_walk, walk_options
 
 DEFAULT_PROSTHETIC_MODEL = "transfemoral"
 
@@ -71,7 +70,7 @@ def run_comparison(
     normal = load_gains()
     runs = 1 + len(loaded_models) * len(params)
     with progress_bar(runs, show_progress, "walks", unit="walks") as tick:
-        options = SimulationOptions(duration_s=(cycles + 1) * reference.cycle_s * 1.5, stop_after_strides=cycles)
+        options = walk_options(cycles, normal.cycle_s or reference.cycle_s)
         result = simulate_walk(normal_model, reference, normal, options)
         metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)

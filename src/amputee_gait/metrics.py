@@ -9,6 +9,7 @@ stride of each leg is the transient from the imposed start and is left out
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -30,9 +31,9 @@ def heel_strikes(result: SimulationResult, side: str, min_interval_s: float) -> 
     """Times of ``side``'s heel strikes, bounces within ``min_interval_s`` merged into the first."""
     times = []
     for event in result.events:
-        if event.side == side and event.kind == "heel_strike":
-            if not times or event.time_s - times[-1] >= min_interval_s:
-                times.append(event.time_s)
+        is_strike = event.side == side and event.kind == "heel_strike"
+        if is_strike and (not times or event.time_s - times[-1] >= min_interval_s):
+            times.append(event.time_s)
     return np.array(times)
 
 
@@ -83,7 +84,7 @@ def compute_metrics(
     strides = {}
     for side in SIDES:
         hs = heel_strikes(result, side, min_interval)
-        strides[side] = list(zip(hs[:-1], hs[1:]))
+        strides[side] = list(itertools.pairwise(hs))
     analysed = {side: strides[side][skip_strides:] for side in SIDES}
     percent = np.linspace(0.0, 1.0, N_PERCENT)
     ref_angles = reference.angles(percent)  # (3, 101), rad

@@ -21,8 +21,8 @@ from .io import DATA_DIR, load_gains, read_json
 from .metrics import GaitMetrics, compute_metrics
 from .model import GaitModel, load_model
 from .reference import GaitReference
-from .simulation import SimulationOptions, SimulationResult
-from .walk import simulate_walk, simulate_with_controller
+from .simulation import SimulationResult
+from .walk import simulate_walk, simulate_with_controller, walk_options
 
 SHIPPED_PROSTHESES = {kind: DATA_DIR / f"prosthesis_{kind}.json" for kind in ("hydraulic", "elastic", "friction")}
 PAPER_KNEE_MEAN_ABS_DIFF_DEG = {"hydraulic": 5.9, "elastic": 11.6, "friction": 13.2}
@@ -61,8 +61,7 @@ def normal_torque_profile(normal_gains_path: str, reference: GaitReference) -> T
     """Torques of the normal walk under the given gains, averaged over its strides (cached)."""
     gait_model = load_model("normal")
     params = load_gains(Path(normal_gains_path))
-    options = SimulationOptions(duration_s=(PROFILE_CYCLES + 1) * reference.cycle_s * 1.5,
-                                stop_after_strides=PROFILE_CYCLES)
+    options = walk_options(PROFILE_CYCLES, params.cycle_s or reference.cycle_s)
     result = simulate_walk(gait_model, reference, params, options)
     if result.fell:
         raise ConfigError(f"the normal walk under {normal_gains_path} fails ({result.reason}); no torques to replay")
@@ -86,11 +85,7 @@ def simulate_prosthesis(
     profile = normal_torque_profile(str(gains_path), reference) if intact == "replay" else None
     controller = AmputeeController(gait_model, reference, normal, prosthesis, side=side, intact=intact,
                                    torque_profile=profile)
-    options = SimulationOptions(
-        dt_s=dt_s or SimulationOptions().dt_s,
-        duration_s=(cycles + 1) * reference.cycle_s * 1.5,
-        stop_after_strides=cycles,
-    )
+    options = walk_options(cycles, normal.cycle_s or reference.cycle_s, dt_s)
     result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
                                       progress=progress)
     return ProsthesisWalk(result, compute_metrics(result, reference, gait_model.total_mass_kg), side)

@@ -12,12 +12,7 @@ from .io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
 from .metrics import compute_metrics
 from .model import load_model
 from .reference import load_reference
-from .simulation import SimulationOptions
-from .walk import simulate_walk
-
-# Simulated time allowed per requested cycle: the walk's own stride may be
-# longer than the reference's, and the run stops as soon as the strides are done.
-TIME_PER_CYCLE_MARGIN = 1.5
+from .walk import simulate_walk, walk_options
 
 
 def run_normal_walk(
@@ -34,11 +29,7 @@ def run_normal_walk(
     ref = load_reference(reference)
     parameters = load_gains(gains)
     cycle_s = parameters.cycle_s or ref.cycle_s
-    options = SimulationOptions(
-        dt_s=dt_s or SimulationOptions().dt_s,
-        duration_s=(cycles + 1) * cycle_s * TIME_PER_CYCLE_MARGIN,
-        stop_after_strides=cycles,
-    )
+    options = walk_options(cycles, cycle_s, dt_s)
     with progress_bar(options.duration_s, show_progress, "simulating") as update:
         result = simulate_walk(gait_model, ref, parameters, options, progress=update)
     metrics = compute_metrics(result, ref, gait_model.total_mass_kg)

@@ -79,6 +79,8 @@ class SimulationOptions:
         fall_pitch_rad: ... or when the HAT leans more than this either way, rad.
         stop_after_strides: end the walk early once the right foot has completed
             this many strides (heel strike to heel strike); None: run the full duration.
+        min_stride_s: for that count, a right heel strike sooner than this after the
+            last one counted is a scuff or bounce of the same stride, s.
     """
 
     dt_s: float = 5e-4
@@ -87,6 +89,7 @@ class SimulationOptions:
     fall_hip_height_m: float = 0.55
     fall_pitch_rad: float = 1.0
     stop_after_strides: int | None = None
+    min_stride_s: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("dt_s", "duration_s", "record_interval_s", "fall_hip_height_m", "fall_pitch_rad"):
@@ -263,6 +266,7 @@ class Simulator:
         rec = 0
         progress_every = max(1, n_steps // 100)
         right_strikes = 0
+        last_strike, min_stride = -math.inf, options.min_stride_s
         hip_z = self.gait_model.q_index("root_z")
         pitch = self.gait_model.q_index("root_pitch")
         with np.errstate(all="ignore"):
@@ -270,7 +274,10 @@ class Simulator:
                 t = step * dt
                 events = self.begin_step(t, q, v, detector)
                 if events and options.stop_after_strides is not None:
-                    right_strikes += sum(e.side == "right" and e.kind == "heel_strike" for e in events)
+                    for e in events:
+                        if e.side == "right" and e.kind == "heel_strike" and e.time_s - last_strike >= min_stride:
+                            right_strikes += 1
+                            last_strike = e.time_s
                     if right_strikes > options.stop_after_strides:
                         n_steps = step
                 if step % every == 0 or step == n_steps:

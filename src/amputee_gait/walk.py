@@ -18,12 +18,30 @@ import pinocchio as pin
 from .contact import ContactParameters
 from .controllers.pd_tracking import PDTrackingController, PDTrackingParameters
 from .errors import ConfigError
+from .metrics import MIN_STRIDE_FRACTION
 from .model import CONTACT_FRAMES, GaitModel
 from .reference import GaitReference
 from .simulation import SimulationOptions, SimulationResult, Simulator
 from .urdf_builder import SIDES
 
 STARTS = ("stance_foot_fixed", "reference_speed")
+# Simulated time allowed per requested cycle: the walk's own stride may be
+# longer than the reference's, and the run stops as soon as the strides are done.
+TIME_PER_CYCLE_MARGIN = 1.5
+
+
+def walk_options(cycles: int, cycle_s: float, dt_s: float | None = None) -> SimulationOptions:
+    """Options for a walk of ``cycles`` gait cycles of about ``cycle_s`` each.
+
+    It stops once the right foot has completed them (scuffs and bounces merged
+    as in :mod:`~amputee_gait.metrics`), with time to spare for a slower walk.
+    """
+    return SimulationOptions(
+        dt_s=dt_s or SimulationOptions.dt_s,
+        duration_s=(cycles + 1) * cycle_s * TIME_PER_CYCLE_MARGIN,
+        stop_after_strides=cycles,
+        min_stride_s=MIN_STRIDE_FRACTION * cycle_s,
+    )
 
 
 def reference_joint_state(gait_model: GaitModel, reference: GaitReference, phase_right: float = 0.0):

@@ -34,11 +34,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import tomllib
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
-
-import tomllib
 
 from ..errors import ConfigError
 from . import analytic, normal

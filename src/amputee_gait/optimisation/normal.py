@@ -33,9 +33,8 @@ from ..io import save_gains
 from ..model import GaitModel, load_model, shipped_models
 from ..reference import SHIPPED as SHIPPED_REFERENCES
 from ..reference import GaitReference, load_reference
-from ..runs import TIME_PER_CYCLE_MARGIN
 from ..simulation import SimulationOptions
-from ..walk import simulate_walk
+from ..walk import simulate_walk, walk_options
 from .gain_parameters import GainParameterisation, parse_gain_parameters
 from .problem import Evaluation, FreeParameter
 from .toml_tables import Table
@@ -81,11 +80,7 @@ class NormalGaitProblem:
         gait_model, reference = _load(self.model, self.reference)
         parameters = self.parameterisation.controller_parameters(x)
         cycle_s = parameters.cycle_s or reference.cycle_s
-        options = SimulationOptions(
-            dt_s=self.dt_s,
-            duration_s=(self.cycles + 1) * cycle_s * TIME_PER_CYCLE_MARGIN,
-            stop_after_strides=self.cycles,
-        )
+        options = walk_options(self.cycles, cycle_s, self.dt_s)
         result = simulate_walk(gait_model, reference, parameters, options)
         cost, terms = walk_cost(
             result, reference, self.weights, gait_model.total_mass_kg, self.cycles, cycle_s,
