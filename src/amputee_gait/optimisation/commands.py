@@ -1,4 +1,4 @@
-"""``amputee-gait optimise normal --job FILE [--out DIR] [--workers N | --scheduler ADDRESS] [--resume]``.
+"""``amputee-gait optimise {normal,prosthesis} --job FILE [--out DIR] [--workers N | --scheduler ADDRESS] [--resume]``.
 
 :func:`add_optimise_parser` registers the command on the CLI's subparsers; its
 handler returns the exit code and raises :class:`AmputeeGaitError` for bad
@@ -14,8 +14,12 @@ from pathlib import Path
 
 from ..errors import ConfigError
 
-# optimise <problem>: the command names the job kind it runs (issue 4 adds "prosthesis").
-COMMAND_KINDS = {"normal": "fit the PD tracking gains of the normal walk (paper sec. 2.1)"}
+# optimise <problem>: the command names the job kind it runs.
+COMMAND_KINDS = {
+    "normal": "fit the PD tracking gains of the normal walk (paper sec. 2.1)",
+    "prosthesis": "design the prosthetic knee and ankle coefficients (paper sec. 2.2)",
+}
+KNEE_KINDS = ("hydraulic", "elastic", "friction")  # as controllers.knee, without importing numba here
 
 
 def _process_count(text: str) -> int:
@@ -34,7 +38,11 @@ def add_optimise_parser(subparsers) -> argparse.ArgumentParser:
     kinds = parser.add_subparsers(dest="problem", required=True, metavar="PROBLEM")
     for kind, help_text in COMMAND_KINDS.items():
         p = kinds.add_parser(kind, help=help_text, description=help_text)
-        p.add_argument("--job", type=Path, required=True, help=f"TOML job file (e.g. jobs/{kind}.toml)")
+        example = "prosthesis_hydraulic" if kind == "prosthesis" else kind
+        p.add_argument("--job", type=Path, required=True, help=f"TOML job file (e.g. jobs/{example}.toml)")
+        if kind == "prosthesis":
+            p.add_argument("--knee", choices=KNEE_KINDS, required=True,
+                           help="knee controller to design (must match the job's [prosthesis] knee, if set)")
         p.add_argument("--out", type=Path, default=None, help="output folder (default: the job's [output] folder)")
         where = p.add_mutually_exclusive_group()
         where.add_argument("--workers", type=_process_count, default=1,
@@ -56,7 +64,8 @@ def run_optimise(args) -> int:
     from .parallel import open_map
     from .search import run_job
 
-    job = load_job(args.job)
+    overrides = {"prosthesis": {"knee": args.knee}} if args.kind == "prosthesis" else None
+    job = load_job(args.job, overrides)
     if job.kind != args.kind:
         raise ConfigError(f"job file {args.job} has kind = {job.kind!r}; `optimise {args.kind}` runs "
                           f"kind = {args.kind!r} jobs")

@@ -40,13 +40,14 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..errors import ConfigError
-from . import analytic, normal
+from . import analytic, normal, prosthesis
 from .problem import Problem
 from .toml_tables import Table
 
-# kind -> parser of the kind's sections. The prosthesis design (issue 4) adds its entry here.
+# kind -> parser of the kind's sections.
 PROBLEM_KINDS: dict[str, Callable[[Table, Path], Problem]] = {
     "normal": normal.parse_problem,
+    "prosthesis": prosthesis.parse_problem,
     "quadratic": analytic.parse_problem,
 }
 DE_STRATEGIES = (
@@ -152,8 +153,14 @@ class Job:
         return self.population_size * (self.differential_evolution.maxiter + 1) + self.local.maxfev
 
 
-def load_job(path: Path) -> Job:
-    """Read and validate a job file."""
+def load_job(path: Path, overrides: dict[str, dict] | None = None) -> Job:
+    """Read and validate a job file.
+
+    Args:
+        overrides: section -> {key: value} set from the command line (e.g.
+            ``{"prosthesis": {"knee": "elastic"}}``); a file that sets the same key
+            to another value is refused rather than silently overridden.
+    """
     path = Path(path)
     try:
         document = tomllib.loads(path.read_text(encoding="utf-8"))
@@ -161,6 +168,13 @@ def load_job(path: Path) -> Job:
         raise ConfigError(f"job file {path} does not exist") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(f"job file {path} is not valid TOML: {exc}") from None
+    for section, values in (overrides or {}).items():
+        table = document.setdefault(section, {})
+        for key, value in values.items():
+            if key in table and table[key] != value:
+                raise ConfigError(f"job file {path} sets {section}.{key} = {table[key]!r}, but the command line "
+                                  f"asks for {value!r}")
+            table[key] = value
     return parse_job(document, f"job file {path}", path.resolve().parent, source_path=path)
 
 

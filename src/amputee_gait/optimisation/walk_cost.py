@@ -83,19 +83,15 @@ def walk_cost(
         tracking = sum(w * e for w, e in used) / sum(w for w, _ in used)
     else:
         tracking = weights.fall_penalty_deg
-    if result.fell:
-        progress = result.duration_s / (cycles * cycle_s)
-    else:
-        progress = metrics.cycles_completed / cycles
-    fall_penalty = weights.fall_penalty_deg * (1.0 - min(1.0, progress))
+    penalty = fall_penalty(result, metrics, cycles, cycle_s, weights.fall_penalty_deg)
     legs = [result.column(joint) for joint in LEG_JOINTS]
     effort = float(np.sqrt(np.mean(result.tau[:, legs] ** 2))) if len(result.t) else 0.0
     residual = metrics.residual_hat_rms_nm if math.isfinite(metrics.residual_hat_rms_nm) else 0.0
-    cost = (tracking + fall_penalty + weights.effort_weight_deg_per_nm * effort
+    cost = (tracking + penalty + weights.effort_weight_deg_per_nm * effort
             + weights.residual_hat_weight_deg_per_nm * residual)
     terms = {
         "tracking_deg": tracking,
-        "fall_penalty_deg": fall_penalty,
+        "fall_penalty_deg": penalty,
         "effort_rms_nm": effort,
         "residual_hat_rms_nm": residual,
         "rms_error_deg": errors,
@@ -106,6 +102,13 @@ def walk_cost(
         "stride_time_s": metrics.stride_time_s,
     }
     return float(cost), terms
+
+
+def fall_penalty(result: SimulationResult, metrics, cycles: int, cycle_s: float, penalty_deg: float) -> float:
+    """P x (1 - progress): progress is the time reached over the planned ``cycles`` x ``cycle_s``
+    for a walk that fell, the fraction of the planned strides completed for one that did not."""
+    progress = result.duration_s / (cycles * cycle_s) if result.fell else metrics.cycles_completed / cycles
+    return penalty_deg * (1.0 - min(1.0, progress))
 
 
 def _hat_pitch_rms_deg(result: SimulationResult, strides: list[tuple[float, float]], target_rad: float) -> float:

@@ -1,0 +1,224 @@
+"""``kind = "prosthesis"``: design the prosthetic knee and ankle (paper sec. 2.2, Table 2, Fig. 8).
+
+Job sections::
+
+    [model]
+    name = "transfemoral"         # a shipped prosthetic model, or a URDF path relative to the job file
+    reference = "winter1991"
+    normal_gains = "default"      # the normal walk's gains ("default": the shipped ones) or a path
+    intact = "pd"                 # pd | replay: how the intact joints are driven
+    [prosthesis]                  # fixed ProsthesisParameters fields; `knee` is required here or by --knee
+    knee = "hydraulic"
+    [parameters.free]             # ProsthesisParameters fields, or log10_<field> for a log-scaled one
+    log10_knee_stance = { low = 4.0, high = 6.7 }
+    [cost]
+    knee_weight = 1.0             # mean |prosthetic knee - normal|, deg
+    ankle_weight = 1.0            # mean |prosthetic ankle - normal|, deg
+    fall_penalty_deg = 100.0
+    [simulation]
+    cycles = 6
+    dt_s = 5e-4
+
+The cost is the paper's metric: the mean absolute difference of the prosthetic
+knee flexion and ankle angle from the normal reference over the gait cycle (the
+cycles after the first, stride-normalised), weighted, plus the graded fall
+penalty of :mod:`.walk_cost`. The best design is written as ``prosthesis.json``,
+which ``amputee-gait compare --prosthesis`` reads.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from functools import lru_cache
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+
+from ..controllers.amputee import INTACT_MODES
+from ..controllers.knee import KNEE_KINDS
+from ..controllers.prosthesis import ProsthesisParameters
+from ..errors import AmputeeGaitError, ConfigError
+from ..io import DEFAULT_GAINS, load_gains, write_json
+from ..model import GaitModel, shipped_models
+from ..prosthesis_urdf import load_prosthetic_model
+from ..prosthesis_walk import simulate_prosthesis
+from ..reference import SHIPPED as SHIPPED_REFERENCES
+from ..reference import GaitReference, load_reference
+from ..simulation import SimulationOptions
+from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
+from .toml_tables import Table
+from .walk_cost import fall_penalty
+
+NUMERIC_FIELDS = tuple(f.name for f in fields(ProsthesisParameters) if f.name != "knee")
+LOG_PREFIX = "log10_"
+PARAMETER_NAMES = NUMERIC_FIELDS + tuple(LOG_PREFIX + name for name in NUMERIC_FIELDS)
+
+_LOADED: dict[tuple[str, str], tuple[GaitModel, str, GaitReference]] = {}
+
+
+def _load(model: str, reference: str) -> tuple[GaitModel, str, GaitReference]:
+    key = (model, reference)
+    if key not in _LOADED:
+        gait_model, side = load_prosthetic_model(model)
+        _LOADED[key] = (gait_model, side, load_reference(reference))
+    return _LOADED[key]
+
+
+@lru_cache(maxsize=8)
+def _normal_cycle_s(normal_gains: str, reference: GaitReference) -> float:
+    return load_gains(Path(normal_gains)).cycle_s or reference.cycle_s
+
+
+def field_of(name: str) -> str:
+    """The ProsthesisParameters field a free parameter sets."""
+    return name.removeprefix(LOG_PREFIX)
+
+
+@dataclass(frozen=True)
+class ProsthesisCostWeights:
+    """Weights of the prosthesis design cost.
+
+    Attributes:
+        knee_weight, ankle_weight: of the prosthetic knee's and ankle's mean |difference|, per deg.
+        fall_penalty_deg: P, the penalty of a fall at t = 0, deg.
+    """
+
+    knee_weight: float = 1.0
+    ankle_weight: float = 1.0
+    fall_penalty_deg: float = 100.0
+
+
+@dataclass(frozen=True)
+class ProsthesisDesignProblem:
+    """The prosthesis coefficients as an optimisation problem (picklable: paths and numbers only)."""
+
+    kind: ClassVar[str] = "prosthesis"
+    model: str
+    reference: str
+    normal_gains: str
+    intact: str
+    fixed: tuple[tuple[str, object], ...]
+    free: tuple[FreeParameter, ...]
+    weights: ProsthesisCostWeights
+    cycles: int = 6
+    dt_s: float = SimulationOptions.dt_s
+
+    def prosthesis_parameters(self, x) -> ProsthesisParameters:
+        values = dict(self.fixed)
+        for parameter, value in zip(self.free, np.asarray(x, dtype=float).tolist(), strict=True):
+            values[field_of(parameter.name)] = 10.0**value if parameter.name.startswith(LOG_PREFIX) else value
+        return ProsthesisParameters(**values)
+
+    def evaluate(self, x: np.ndarray) -> Evaluation:
+        gait_model, side, reference = _load(self.model, self.reference)
+        try:
+            prosthesis = self.prosthesis_parameters(x)
+        except ConfigError as exc:  # e.g. stance_off_n above stance_on_n in a corner of the bounds
+            return Evaluation(cost=2.0 * self.weights.fall_penalty_deg, metrics={"invalid": str(exc)})
+        walk = simulate_prosthesis(gait_model, side, reference, prosthesis, self.cycles,
+                                   normal_gains=Path(self.normal_gains), intact=self.intact, dt_s=self.dt_s)
+        cycle_s = _normal_cycle_s(self.normal_gains, reference)
+        terms = [(self.weights.knee_weight, walk.knee_mean_abs_diff_deg),
+                 (self.weights.ankle_weight, walk.ankle_mean_abs_diff_deg)]
+        used = [(w, e) for w, e in terms if w > 0 and math.isfinite(e)]
+        difference = (sum(w * e for w, e in used) / sum(w for w, _ in used)) if used else self.weights.fall_penalty_deg
+        penalty = fall_penalty(walk.result, walk.metrics, self.cycles, cycle_s, self.weights.fall_penalty_deg)
+        metrics = {
+            "difference_deg": difference,
+            "fall_penalty_deg": penalty,
+            "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
+            "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
+            "status": walk.result.status,
+            "duration_s": walk.result.duration_s,
+            "cycles_completed": walk.metrics.cycles_completed,
+            "mean_speed_m_s": walk.metrics.mean_speed_m_s,
+        }
+        return Evaluation(cost=float(difference + penalty), metrics=metrics)
+
+    def to_dict(self) -> dict:
+        return {
+            "model": {"name": self.model, "reference": self.reference, "normal_gains": self.normal_gains,
+                      "intact": self.intact},
+            "prosthesis": dict(self.fixed),
+            "parameters": {"free": free_to_dict(self.free)},
+            "cost": {"knee_weight": self.weights.knee_weight, "ankle_weight": self.weights.ankle_weight,
+                     "fall_penalty_deg": self.weights.fall_penalty_deg},
+            "simulation": {"cycles": self.cycles, "dt_s": self.dt_s},
+        }
+
+    def write_outputs(self, out_dir: Path, x: np.ndarray, provenance: dict) -> list[str]:
+        document = {
+            "prosthesis": self.prosthesis_parameters(x).to_dict(),
+            "model": self.model,
+            "normal_gains": self.normal_gains,
+            "intact": self.intact,
+            "provenance": provenance,
+        }
+        write_json(Path(out_dir) / "prosthesis.json", document)
+        return ["prosthesis.json"]
+
+
+def _resolve(name: str, shipped, base_dir: Path) -> str:
+    return name if name in shipped else str((base_dir / name).resolve())
+
+
+def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
+    """The ``prosthesis`` kind's sections of a job file (see the module docstring)."""
+    section = root.table("model")
+    model = _resolve(section.string("name", "transfemoral"), shipped_models(), base_dir)
+    reference = _resolve(section.string("reference", "winter1991"), SHIPPED_REFERENCES, base_dir)
+    gains = section.string("normal_gains", "default")
+    normal_gains = str(DEFAULT_GAINS) if gains == "default" else str((base_dir / gains).resolve())
+    intact = section.string("intact", "pd", choices=INTACT_MODES)
+    section.finish()
+    try:
+        _load(model, reference)
+        load_gains(Path(normal_gains))
+    except AmputeeGaitError as exc:
+        raise ConfigError(f"{root.source}: model: {exc}") from None
+
+    prosthesis = root.table("prosthesis", required=True)
+    fixed: dict[str, object] = {"knee": prosthesis.string("knee", choices=KNEE_KINDS)}
+    for name in prosthesis.names():
+        if name == "knee":
+            continue
+        if name not in NUMERIC_FIELDS:
+            raise prosthesis.error(name, f"unknown prosthesis parameter (known: knee, {', '.join(NUMERIC_FIELDS)})")
+        fixed[name] = prosthesis.number(name)
+    prosthesis.finish()
+
+    parameters = root.table("parameters", required=True)
+    free = parse_free_parameters(parameters.table("free", required=True), PARAMETER_NAMES)
+    parameters.finish()
+    seen: dict[str, str] = {}
+    for parameter in free:
+        target = field_of(parameter.name)
+        if target in seen or target in fixed:
+            other = seen.get(target, f"prosthesis.{target}")
+            raise ConfigError(f"{root.source}: parameters.free.{parameter.name}: sets {target}, as {other} does")
+        seen[target] = f"parameters.free.{parameter.name}"
+    try:  # a design at the centre of the bounds must be valid, or the bounds are wrong
+        ProsthesisDesignProblem(model, reference, normal_gains, intact, tuple(fixed.items()), free,
+                                ProsthesisCostWeights()).prosthesis_parameters(
+            [(p.low + p.high) / 2 for p in free])
+    except ConfigError as exc:
+        raise ConfigError(f"{root.source}: parameters: {exc}") from None
+
+    cost = root.table("cost")
+    d = ProsthesisCostWeights()
+    weights = ProsthesisCostWeights(
+        knee_weight=cost.number("knee_weight", d.knee_weight, minimum=0.0),
+        ankle_weight=cost.number("ankle_weight", d.ankle_weight, minimum=0.0),
+        fall_penalty_deg=cost.number("fall_penalty_deg", d.fall_penalty_deg, positive=True),
+    )
+    cost.finish()
+    if weights.knee_weight == weights.ankle_weight == 0.0:
+        raise ConfigError(f"{root.source}: cost: knee_weight and ankle_weight are both 0")
+    simulation = root.table("simulation")
+    cycles = simulation.integer("cycles", ProsthesisDesignProblem.cycles, minimum=2)
+    dt_s = simulation.number("dt_s", ProsthesisDesignProblem.dt_s, positive=True, maximum=0.01)
+    simulation.finish()
+    return ProsthesisDesignProblem(model, reference, normal_gains, intact, tuple(fixed.items()), free, weights,
+                                   cycles, dt_s)

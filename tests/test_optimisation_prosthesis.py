@@ -1,0 +1,105 @@
+"""``optimise prosthesis``: the job kind's validation, a tiny real design job, and its use by ``compare``."""
+
+from __future__ import annotations
+
+import json
+import math
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from amputee_gait.cli import main
+from amputee_gait.controllers.knee import KNEE_KINDS
+from amputee_gait.errors import ConfigError
+from amputee_gait.optimisation import commands
+from amputee_gait.optimisation.jobs import load_job
+
+ROOT = Path(__file__).resolve().parents[1]
+
+TINY_JOB = textwrap.dedent("""\
+    kind = "prosthesis"
+    seed = 3
+    [prosthesis]
+    knee = "hydraulic"
+    [parameters.free]
+    log10_knee_stance = { low = 5.5, high = 6.5 }
+    ankle_stiffness_stance_nm_per_rad = { low = 200.0, high = 800.0 }
+    [simulation]
+    cycles = 2
+    [optimiser.differential_evolution]
+    popsize = 1
+    maxiter = 1
+    [optimiser.local]
+    maxfev = 3
+    """)
+
+
+def _job(tmp_path, text=TINY_JOB, name="job.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_the_cli_knee_list_is_the_mechanisms_list():
+    # Duplicated so that building the CLI does not import the numba kernels.
+    assert commands.KNEE_KINDS == KNEE_KINDS
+
+
+@pytest.mark.parametrize("knee", KNEE_KINDS)
+def test_shipped_prosthesis_jobs_are_valid_and_name_their_knee(knee):
+    job = load_job(ROOT / "jobs" / f"prosthesis_{knee}.toml", {"prosthesis": {"knee": knee}})
+    assert job.kind == "prosthesis"
+    assert dict(job.problem.fixed)["knee"] == knee
+    with pytest.raises(ConfigError, match="knee"):
+        other = next(k for k in KNEE_KINDS if k != knee)
+        load_job(ROOT / "jobs" / f"prosthesis_{knee}.toml", {"prosthesis": {"knee": other}})
+
+
+@pytest.mark.parametrize(
+    "old, new, key",
+    [
+        ('knee = "hydraulic"', 'knee = "pneumatic"', "prosthesis.knee"),
+        ('knee = "hydraulic"', 'knee = "hydraulic"\nknee_stiffness = 3.0', "prosthesis.knee_stiffness"),
+        ("log10_knee_stance = { low = 5.5, high = 6.5 }", "log10_knee_stance = { low = 6.5, high = 5.5 }",
+         "log10_knee_stance"),
+        ("log10_knee_stance = { low = 5.5, high = 6.5 }", "knee_stance_c = { low = 1.0, high = 2.0 }", "knee_stance_c"),
+        ("log10_knee_stance = { low = 5.5, high = 6.5 }",
+         "log10_knee_stance = { low = 5.5, high = 6.5 }\nknee_stance = { low = 1.0, high = 2.0 }", "knee_stance"),
+        ("cycles = 2", "cycles = 2\nintact = 3", "simulation.intact"),
+    ],
+)
+def test_bad_prosthesis_jobs_are_refused_naming_the_key(tmp_path, old, new, key):
+    path = _job(tmp_path, TINY_JOB.replace(old, new))
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        load_job(path)
+
+
+def test_a_tiny_design_job_runs_and_compare_reads_its_result(tmp_path, capsys):
+    job = _job(tmp_path)
+    out = tmp_path / "design"
+    assert main(["optimise", "prosthesis", "--knee", "hydraulic", "--job", str(job), "--out", str(out),
+                 "--quiet"]) == 0
+    result = json.loads((out / "result.json").read_text())
+    design = json.loads((out / "prosthesis.json").read_text())
+    assert design["prosthesis"]["knee"] == "hydraulic"
+    assert design["prosthesis"]["knee_stance"] == pytest.approx(10 ** result["best_params"]["log10_knee_stance"])
+    assert 10**5.5 <= design["prosthesis"]["knee_stance"] <= 10**6.5
+    evaluations = [json.loads(line) for line in (out / "evaluations.jsonl").read_text().splitlines()]
+    assert len(evaluations) == result["n_evaluations"]
+    best = min(evaluations, key=lambda e: e["cost"])
+    assert best["cost"] == pytest.approx(result["best_cost"])
+    m = best["metrics"]
+    # The cost is the mean of the knee and ankle differences plus the fall penalty.
+    assert best["cost"] == pytest.approx(
+        (m["knee_mean_abs_diff_deg"] + m["ankle_mean_abs_diff_deg"]) / 2 + m["fall_penalty_deg"]
+    )
+    capsys.readouterr()
+    cmp_out = tmp_path / "cmp"
+    assert main(["compare", "--out", str(cmp_out), "--prosthesis", str(out / "prosthesis.json"), "--cycles", "2",
+                 "--quiet"]) == 0
+    comparison = json.loads((cmp_out / "comparison.json").read_text())
+    entry = comparison["prostheses"]["hydraulic"]
+    assert entry["prosthesis"] == design["prosthesis"]
+    assert math.isfinite(entry["knee_mean_abs_diff_deg"])
+    assert entry["knee_mean_abs_diff_deg"] == pytest.approx(m["knee_mean_abs_diff_deg"], abs=1e-9)
