@@ -191,3 +191,32 @@ def test_two_runs_cannot_append_to_one_log_at_once(tmp_path):
     with EvaluationLog(path, n_parameters=3), pytest.raises(ConfigError, match="in use by another running job"):
         EvaluationLog(path, n_parameters=3)
     EvaluationLog(path, n_parameters=3).close()  # free again once the first is closed
+
+
+def _with_x0(tmp_path, x0):
+    document = {
+        "kind": "quadratic", "seed": 4,
+        "parameters": {"free": {"a": {"low": -5.0, "high": 5.0}, "b": {"low": -5.0, "high": 5.0},
+                                "c": {"low": 0.0, "high": 10.0}}},
+        "cost": {"optimum": OPTIMUM},
+        "optimiser": {"differential_evolution": {"popsize": 2, "maxiter": 1, "tol": 0.0, "x0": x0},
+                      "local": {"maxfev": 0}},
+    }
+    return parse_job(document, "test job", tmp_path)
+
+
+def test_a_start_point_in_the_initial_population_bounds_the_result(tmp_path):
+    # Two generations of DE alone would not find the optimum; started at it, the search keeps it.
+    result = run_job(_with_x0(tmp_path, dict(OPTIMUM)), tmp_path / "out")
+    assert result["best_cost"] == pytest.approx(0.0, abs=1e-20)  # DE rescales x0 to [0, 1] and back
+    assert result["best_params"] == pytest.approx(OPTIMUM)
+
+
+@pytest.mark.parametrize("x0, message", [
+    ({"a": 1.0, "b": 1.0}, "missing"),
+    ({"a": 1.0, "b": 1.0, "c": 1.0, "d": 1.0}, "unknown"),
+    ({"a": 1.0, "b": 1.0, "c": 11.0}, r"x0\.c"),
+])
+def test_bad_start_points_are_refused(tmp_path, x0, message):
+    with pytest.raises(ConfigError, match=message):
+        _with_x0(tmp_path, x0)

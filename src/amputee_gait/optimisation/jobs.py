@@ -69,6 +69,9 @@ class DifferentialEvolutionSettings:
         mutation: differential weight F in [0, 2), or (min, max) for dithering.
         recombination: crossover probability in [0, 1].
         strategy: SciPy's strategy name.
+        x0: (name, value) of every free parameter: a known good point placed in
+            the initial population (SciPy's ``x0``), so the search ends no worse
+            than it; None for a purely random start.
     """
 
     popsize: int = 15
@@ -77,6 +80,7 @@ class DifferentialEvolutionSettings:
     mutation: float | tuple[float, float] = (0.5, 1.0)
     recombination: float = 0.7
     strategy: str = "best1bin"
+    x0: tuple[tuple[str, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -192,6 +196,7 @@ def parse_job(document: dict, source: str, base_dir: Path, source_path: Path | N
     output.finish()
     problem = PROBLEM_KINDS[kind](root, base_dir)
     root.finish()
+    _check_x0(de, problem, source)
     return Job(
         kind=kind, seed=seed, problem=problem, differential_evolution=de, local=local,
         output_dir=(base_dir / folder).resolve() if folder else None, source=source_path,
@@ -219,9 +224,31 @@ def _parse_de(table: Table) -> DifferentialEvolutionSettings:
         mutation=mutation,
         recombination=table.number("recombination", d.recombination, minimum=0.0, maximum=1.0),
         strategy=table.string("strategy", d.strategy, choices=DE_STRATEGIES),
+        x0=_parse_x0(table.table("x0")) if table.has("x0") else None,
     )
     table.finish()
     return settings
+
+
+def _parse_x0(table: Table) -> tuple[tuple[str, float], ...]:
+    return tuple((name, table.number(name)) for name in table.names())
+
+
+def _check_x0(de: DifferentialEvolutionSettings, problem: Problem, source: str) -> None:
+    """x0 must give every free parameter, and only those, a value within its bounds."""
+    if de.x0 is None:
+        return
+    given = dict(de.x0)
+    names = [p.name for p in problem.free]
+    extra = sorted(set(given) - set(names))
+    missing = [n for n in names if n not in given]
+    if extra or missing:
+        raise ConfigError(f"{source}: optimiser.differential_evolution.x0: must give exactly the free parameters"
+                          f" (unknown: {extra or 'none'}; missing: {missing or 'none'})")
+    for p in problem.free:
+        if not p.low <= given[p.name] <= p.high:
+            raise ConfigError(f"{source}: optimiser.differential_evolution.x0.{p.name} = {given[p.name]} is outside"
+                              f" its bounds [{p.low}, {p.high}]")
 
 
 def _parse_local(table: Table) -> LocalRefineSettings:

@@ -140,6 +140,7 @@ def _differential_evolution(job: Job, evaluator: CachedEvaluator, progress: Prog
                     generation, settings.maxiter, best, mean, evaluator.calls, time.perf_counter() - started)
         progress.phase = f"DE generation {generation + 1}/{settings.maxiter}"
 
+    x0 = None if settings.x0 is None else np.array([dict(settings.x0)[p.name] for p in job.problem.free])
     return differential_evolution(
         evaluator,
         [(p.low, p.high) for p in job.problem.free],
@@ -154,6 +155,7 @@ def _differential_evolution(job: Job, evaluator: CachedEvaluator, progress: Prog
         polish=False,
         updating="deferred",  # a whole generation per map call: that is what runs in parallel
         workers=evaluator.map,
+        x0=x0,
     )
 
 
