@@ -72,6 +72,17 @@ def _add_compare(sub) -> None:
     p.set_defaults(handler=_run_compare)
 
 
+def _add_reproduce(sub) -> None:
+    p = sub.add_parser("reproduce", help="run the paper's study on the shipped defaults and write report.html")
+    p.add_argument("--out", type=Path, required=True, help="output folder (report.html, comparison.json, walks)")
+    p.add_argument("--cycles", type=_positive_int, default=10, help="gait cycles per walk (default 10)")
+    p.add_argument("--from-scratch", action="store_true",
+                   help="rerun the four optimisation jobs first (long; run again to resume)")
+    p.add_argument("--workers", type=_positive_int, default=2, help="processes for --from-scratch (default 2)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(handler=_run_reproduce)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="amputee-gait",
@@ -79,6 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"amputee-gait {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_reproduce(sub)
     _add_simulate(sub)
     add_optimise_parser(sub)
     _add_compare(sub)
@@ -97,6 +109,17 @@ def _run_simulate(args) -> int:
     )
     print(format_summary(summary))
     print(f"wrote {args.out / 'trajectory.npz'} and {args.out / 'summary.json'}")
+    return 0
+
+
+def _run_reproduce(args) -> int:
+    from .comparison import format_comparison
+    from .report import reproduce
+
+    comparison = reproduce(args.out, cycles=args.cycles, from_scratch=args.from_scratch, workers=args.workers,
+                           show_progress=not args.quiet)
+    print(format_comparison(comparison))
+    print(f"wrote {args.out / 'report.html'} (open it in a browser) and {args.out / 'comparison.json'}")
     return 0
 
 

@@ -1,0 +1,183 @@
+"""``amputee-gait reproduce``: the paper's study on the shipped defaults, as one HTML report.
+
+The study is: the normal walk (shipped gains) and the three prostheses (shipped
+optimised designs), compared with the paper's published figures; every figure
+of a run (joint angles vs Winter, stick figure, GRF), the prosthetic knee and
+ankle vs normal (the paper's Fig. 8), the optimisations' convergence, and a
+self-contained replay of all four walks side by side. ``--from-scratch`` first
+reruns the four optimisation jobs (long; resumable: run it again to continue).
+"""
+
+from __future__ import annotations
+
+import html
+import shutil
+import time
+from pathlib import Path
+
+from . import __version__
+from .comparison import format_comparison, run_comparison
+from .errors import ConfigError
+from .io import DATA_DIR, atomic_write_bytes
+from .prosthesis_walk import SHIPPED_PROSTHESES
+from .runs import format_number
+
+# A wheel carries the top-level jobs/ inside the package; a source checkout reads it where it is.
+_PACKAGE_JOBS = Path(__file__).resolve().parent / "jobs"
+JOBS_DIR = _PACKAGE_JOBS if _PACKAGE_JOBS.is_dir() else Path(__file__).resolve().parents[2] / "jobs"
+MANIFESTS = {
+    "normal": DATA_DIR / "default_gains_result.json",
+    **{f"prosthesis_{k}": DATA_DIR / f"prosthesis_{k}_result.json" for k in SHIPPED_PROSTHESES},
+}
+REPLAY_FILE = "replay.html"
+
+
+def _run_jobs(out_dir: Path, workers: int, show_progress: bool) -> tuple[Path, list[Path]]:
+    """Run the four shipped jobs into ``out_dir/optimisation``; return the gains and prosthesis files."""
+    from .optimisation.jobs import load_job
+    from .optimisation.parallel import open_map
+    from .optimisation.search import run_job
+
+    opt_dir = out_dir / "optimisation"
+    normal_out = opt_dir / "normal"
+    with open_map(workers, None) as evaluation_map:
+        job = load_job(JOBS_DIR / "normal.toml")
+        run_job(job, normal_out, evaluation_map, resume=normal_out.exists(), show_progress=show_progress)
+        files = []
+        for knee in SHIPPED_PROSTHESES:
+            overrides = {"prosthesis": {"knee": knee}, "model": {"normal_gains": str(normal_out / "gains.json")}}
+            job = load_job(JOBS_DIR / f"prosthesis_{knee}.toml", overrides)
+            folder = opt_dir / f"prosthesis_{knee}"
+            run_job(job, folder, evaluation_map, resume=folder.exists(), show_progress=show_progress)
+            files.append(folder / "prosthesis.json")
+    return normal_out / "gains.json", files
+
+
+def _figure_block(title: str, paths: list[Path], out_dir: Path, caption: str = "") -> str:
+    images = "".join(
+        f'<img src="{html.escape(str(p.relative_to(out_dir)))}" alt="{html.escape(title)}">' for p in paths
+        if p.suffix == ".png"
+    )
+    note = f"<p class=caption>{html.escape(caption)}</p>" if caption else ""
+    return f"<section><h2>{html.escape(title)}</h2>{images}{note}</section>"
+
+
+def _table_html(comparison: dict) -> str:
+    def cell(x):
+        return format_number(x, ".1f")
+
+    rows = []
+    normal = comparison["normal"]
+    rows.append(
+        f"<tr><td>normal (PD tracking)</td><td>{cell(normal['mean_abs_error_deg']['right_knee'])}</td><td></td>"
+        f"<td>{cell(normal['mean_abs_error_deg']['right_ankle'])}</td><td></td>"
+        f"<td>{normal['cycles_completed']}</td><td>{'yes' if normal['fell'] else 'no'}</td></tr>"
+    )
+    for label, e in comparison["prostheses"].items():
+        rows.append(
+            f"<tr><td>{html.escape(label)}</td><td>{cell(e['knee_mean_abs_diff_deg'])}</td>"
+            f"<td>{cell(e['paper_knee_mean_abs_diff_deg'])}</td><td>{cell(e['ankle_mean_abs_diff_deg'])}</td>"
+            f"<td>{cell(e['paper_ankle_mean_abs_diff_deg'])}</td><td>{e['cycles_completed']}</td>"
+            f"<td>{'yes' if e['fell'] else 'no'}</td></tr>"
+        )
+    return (
+        "<table><thead><tr><th>walk</th><th>knee diff (deg)</th><th>paper</th><th>ankle diff (deg)</th>"
+        "<th>paper</th><th>cycles</th><th>fell</th></tr></thead><tbody>" + "".join(rows) + "</tbody></table>"
+        "<p class=caption>Mean absolute difference of the (prosthetic, right) knee flexion and ankle angle from "
+        "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
+        "figures: knee 5.9&deg; hydraulic, 11.6&deg; elastic, 13.2&deg; friction; ankle 11&deg;.</p>"
+    )
+
+
+STYLE = """
+body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }
+table { border-collapse: collapse; margin: 1em 0; } td, th { border: 1px solid #ccc; padding: 4px 10px; }
+td:not(:first-child) { text-align: right; } img { max-width: 100%; display: block; margin: 0.5em 0; }
+.caption { color: #555; font-size: 0.9em; } iframe { width: 100%; height: 560px; border: 1px solid #ccc; }
+"""
+
+
+def reproduce(
+    out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True
+) -> dict:
+    """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison."""
+    from .reference import load_reference
+    from .visualisation.figures import (
+        convergence_figure,
+        grf_figure,
+        joint_angles_figure,
+        prosthetic_comparison_figure,
+        save_figure,
+        stick_figure,
+    )
+    from .visualisation.replay_html import export_html
+    from .visualisation.replay_options import ReplayOptions
+    from .visualisation.run_data import load_run
+
+    started = time.perf_counter()
+    out_dir = Path(out_dir)
+    prostheses = None
+    if from_scratch:
+        gains, prostheses = _run_jobs(out_dir, workers, show_progress)
+        missing = [p for p in (gains, *prostheses) if not p.is_file()]
+        if missing:
+            raise ConfigError(f"the optimisations did not write {', '.join(map(str, missing))}")
+    comparison = run_comparison(out_dir, prostheses=prostheses, cycles=cycles, show_progress=show_progress)
+    reference = load_reference(comparison["reference"])
+    figures_dir = out_dir / "figures"
+    normal = load_run(out_dir / "normal", label="normal")
+    runs = [normal] + [load_run(out_dir / label, label=label) for label in comparison["prostheses"]]
+    blocks = []
+    saved = save_figure(joint_angles_figure(normal.result, reference), figures_dir, "normal_joint_angles")
+    blocks.append(_figure_block("Normal walk: joint angles vs Winter (1991), mean ± SD (paper Fig. 6/7)", saved,
+                                out_dir))
+    saved = save_figure(stick_figure(normal.result, normal.gait_model, reference), figures_dir, "normal_stick")
+    blocks.append(_figure_block("Normal walk: stick figure of a stride (paper Fig. 5)", saved, out_dir))
+    saved = save_figure(grf_figure(normal.result, reference, normal.body_mass_kg), figures_dir, "normal_grf")
+    blocks.append(_figure_block("Normal walk: ground reaction forces vs Winter (1991)", saved, out_dir))
+    side = next(iter(comparison["prostheses"].values()))["prosthetic_side"] if comparison["prostheses"] else "right"
+    figure = prosthetic_comparison_figure(normal.result, [(r.label, r.result) for r in runs[1:]], reference, side)
+    saved = save_figure(figure, figures_dir, "prosthetic_knee_ankle")
+    blocks.append(_figure_block("Prosthetic knee and ankle vs normal, per knee type (paper Fig. 8)", saved, out_dir))
+    for run in runs[1:]:
+        saved = save_figure(joint_angles_figure(run.result, reference), figures_dir, f"{run.label}_joint_angles")
+        blocks.append(_figure_block(f"{run.label} prosthesis: all joint angles vs Winter", saved, out_dir))
+    opt_root = out_dir / "optimisation"
+    for name, manifest in MANIFESTS.items():
+        folder = opt_root / name
+        if not from_scratch and manifest.is_file():
+            folder.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(manifest, folder / "result.json")
+        figure = convergence_figure(folder) if folder.is_dir() else None
+        if figure is not None:
+            saved = save_figure(figure, figures_dir, f"convergence_{name}")
+            blocks.append(_figure_block(f"Optimisation convergence: {name}", saved, out_dir))
+    export_html(runs, out_dir / REPLAY_FILE, ReplayOptions(style="meshes", grf=True))
+    elapsed = time.perf_counter() - started
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>amputee-gait: normal and amputee gait study</title>
+<style>{STYLE}</style></head><body>
+<h1>Normal and transfemoral amputee gait: the study on the shipped defaults</h1>
+<p>Akbari Shandiz, Farahmand &amp; Zohoor, <em>Dynamic simulation of the biped normal and amputee human gait</em>,
+reproduced with amputee-gait {__version__}: {cycles} gait cycles per walk, {len(comparison['prostheses'])} prostheses,
+{elapsed:.0f} s.</p>
+<section><h2>Comparison with the paper</h2>{_table_html(comparison)}
+<pre>{html.escape(format_comparison(comparison))}</pre></section>
+<section><h2>Replay</h2><p><a href="{REPLAY_FILE}">Open the replay</a> (self-contained, offline: normal and each
+prosthesis side by side, prosthetic segments in grey, ground reaction forces as arrows).</p>
+<iframe src="{REPLAY_FILE}" title="replay"></iframe></section>
+{''.join(blocks)}
+<script>
+// For tests and for readers: how many of the figures actually loaded.
+window.addEventListener("load", () => {{
+  const images = Array.from(document.images);
+  const loaded = images.filter((image) => image.complete && image.naturalWidth > 0).length;
+  document.body.dataset.imagesLoaded = loaded + "/" + images.length;
+}});
+</script>
+<section><h2>Files</h2><p><a href="comparison.json">comparison.json</a>; each walk's trajectory and summary in its
+own folder ({', '.join(html.escape(r.label) for r in runs)}).</p></section>
+</body></html>
+"""
+    atomic_write_bytes(out_dir / "report.html", page.encode("utf-8"))
+    return comparison
