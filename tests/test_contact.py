@@ -20,7 +20,7 @@ import pytest
 
 from amputee_gait.contact import ContactParameters
 from amputee_gait.errors import ConfigError
-from amputee_gait.model import CONTACT_FRAMES, LEG_JOINTS, load_model
+from amputee_gait.model import CONTACT_FRAMES, LEG_JOINTS
 from amputee_gait.simulation import SimulationOptions, Simulator
 from amputee_gait.urdf_builder import SIDES
 
@@ -36,11 +36,6 @@ class ZeroTorques:
 
     def torques(self, t, q, v, out):
         out[:] = 0.0
-
-
-@pytest.fixture(scope="module")
-def gm():
-    return load_model("normal")
 
 
 @pytest.fixture(scope="module")

@@ -19,16 +19,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.model import LEG_JOINTS, ROOT_JOINTS, load_model
+from amputee_gait.model import LEG_JOINTS, ROOT_JOINTS
 from amputee_gait.urdf_builder import SIDES
 
 N_STATES = 20
 GRAVITY = np.array([0.0, 0.0, -9.81])
-
-
-@pytest.fixture(scope="module")
-def gm():
-    return load_model("normal")
 
 
 def point_force_to_joint_local(oMi: pin.SE3, point: np.ndarray, force: np.ndarray, torque=None) -> pin.Force:

@@ -28,11 +28,6 @@ def _load_tool(name: str):
     return module
 
 
-@pytest.fixture(scope="module")
-def gm():
-    return load_model("normal")
-
-
 # ---------------------------------------------------------------- shipped file
 
 

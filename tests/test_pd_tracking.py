@@ -12,23 +12,11 @@ from amputee_gait.errors import ConfigError
 from amputee_gait.events import GaitEvent
 from amputee_gait.io import load_gains
 from amputee_gait.metrics import compute_metrics
-from amputee_gait.model import load_model
-from amputee_gait.reference import load_reference
 from amputee_gait.simulation import SimulationOptions
 from amputee_gait.walk import simulate_walk
 
 K = (1100.0, 1200.0, 1300.0, 2100.0, 2200.0, 2300.0, 5000.0)
 C = (11.0, 12.0, 13.0, 21.0, 22.0, 23.0, 500.0)
-
-
-@pytest.fixture(scope="module")
-def gm():
-    return load_model()
-
-
-@pytest.fixture(scope="module")
-def ref():
-    return load_reference()
 
 
 def _torques(gm, ref, params, t, q, v, grf=None, events=()):

@@ -34,11 +34,6 @@ G = 9.81
 
 
 @pytest.fixture(scope="module")
-def gm():
-    return load_model("normal")
-
-
-@pytest.fixture(scope="module")
 def sole_height(gm):
     """Height of the soles below the root origin at q = 0 (standing straight, feet flat), m."""
     m = gm.model

@@ -12,8 +12,6 @@ from amputee_gait.cli import main as cli_main
 from amputee_gait.errors import ConfigError
 from amputee_gait.events import GaitEvent
 from amputee_gait.metrics import GRAVITY_M_S2
-from amputee_gait.model import load_model
-from amputee_gait.reference import load_reference
 from amputee_gait.simulation import SimulationResult
 from amputee_gait.visualisation.commands import add_plot_parser
 from amputee_gait.visualisation.figures import (
@@ -37,16 +35,6 @@ def run_command(argv: list[str]) -> int:
     add_plot_parser(parser.add_subparsers(required=True))
     args = parser.parse_args(argv)
     return args.handler(args)
-
-
-@pytest.fixture(scope="module")
-def ref():
-    return load_reference()
-
-
-@pytest.fixture(scope="module")
-def gm():
-    return load_model()
 
 
 def reference_walk(gm, ref, knee_offset_deg: float = 0.0) -> SimulationResult:

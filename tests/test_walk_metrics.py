@@ -10,20 +10,9 @@ import pytest
 
 from amputee_gait.events import GaitEvent
 from amputee_gait.metrics import compute_metrics
-from amputee_gait.model import CONTACT_FRAMES, load_model
-from amputee_gait.reference import load_reference
+from amputee_gait.model import CONTACT_FRAMES
 from amputee_gait.simulation import SimulationResult
 from amputee_gait.walk import initial_state
-
-
-@pytest.fixture(scope="module")
-def gm():
-    return load_model()
-
-
-@pytest.fixture(scope="module")
-def ref():
-    return load_reference()
 
 
 def _contact_points(gm, q, v):
@@ -56,7 +45,7 @@ def test_start_touches_the_ground_with_the_stance_foot_at_rest(gm, ref):
 
 
 def test_reference_speed_start(gm, ref):
-    q, v = initial_state(gm, ref, start="reference_speed")
+    _, v = initial_state(gm, ref, start="reference_speed")
     assert v[gm.q_index("root_x")] == pytest.approx(ref.speed_m_s)
 
 

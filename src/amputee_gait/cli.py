@@ -12,29 +12,10 @@ import sys
 from pathlib import Path
 
 from . import __version__
+from .argtypes import positive_float, positive_int
 from .errors import AmputeeGaitError, ConfigError
 from .optimisation.commands import add_optimise_parser
 from .visualisation.commands import add_plot_parser, add_replay_parser
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return value
 
 
 def _add_simulate(sub) -> None:
@@ -44,8 +25,8 @@ def _add_simulate(sub) -> None:
     p.add_argument("--gains", type=Path, default=None, help="gains file (default: the shipped optimised gains)")
     p.add_argument("--reference", default="winter1991",
                    help="reference gait: winter1991 (default), winter_a1, or a normative CSV path")
-    p.add_argument("--cycles", type=_positive_int, default=10, help="gait cycles to simulate (default 10)")
-    p.add_argument("--dt", type=_positive_float, default=None, help="RK4 step in s (default: the converged step)")
+    p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles to simulate (default 10)")
+    p.add_argument("--dt", type=positive_float, default=None, help="RK4 step in s (default: the converged step)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=_run_simulate)
 
@@ -54,7 +35,7 @@ def _add_bench(sub) -> None:
     p = sub.add_parser("bench", help="time ABA, the right-hand side, an RK4 step and a whole walk")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.add_argument("--model", default="normal", help="shipped model name or URDF path (default: normal)")
-    p.add_argument("--walk-s", type=_positive_float, default=5.0, help="simulated seconds of the timed walk")
+    p.add_argument("--walk-s", type=positive_float, default=5.0, help="simulated seconds of the timed walk")
     p.set_defaults(handler=_run_bench)
 
 
@@ -65,7 +46,7 @@ def _add_compare(sub) -> None:
                    help="prosthetic model (shipped name or URDF path); repeatable (default: transfemoral)")
     p.add_argument("--prosthesis", action="append", type=Path, default=None, metavar="PARAMS",
                    help="prosthesis parameter file; repeatable (default: the three shipped optimised prostheses)")
-    p.add_argument("--cycles", type=_positive_int, default=10, help="gait cycles per walk (default 10)")
+    p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles per walk (default 10)")
     p.add_argument("--intact", choices=("pd", "replay"), default="pd",
                    help="drive the intact joints by the normal PD law (default) or replay its torques")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -75,10 +56,10 @@ def _add_compare(sub) -> None:
 def _add_reproduce(sub) -> None:
     p = sub.add_parser("reproduce", help="run the paper's study on the shipped defaults and write report.html")
     p.add_argument("--out", type=Path, required=True, help="output folder (report.html, comparison.json, walks)")
-    p.add_argument("--cycles", type=_positive_int, default=10, help="gait cycles per walk (default 10)")
+    p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles per walk (default 10)")
     p.add_argument("--from-scratch", action="store_true",
                    help="rerun the four optimisation jobs first (long; run again to resume)")
-    p.add_argument("--workers", type=_positive_int, default=2, help="processes for --from-scratch (default 2)")
+    p.add_argument("--workers", type=positive_int, default=2, help="processes for --from-scratch (default 2)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(handler=_run_reproduce)
 

@@ -120,24 +120,38 @@ def run_comparison(
     return comparison
 
 
+TABLE_HEADER = ("walk", "knee diff (deg)", "paper", "ankle diff (deg)", "paper", "cycles", "fell")
+
+
+def comparison_rows(comparison: dict) -> list[tuple[str, ...]]:
+    """The comparison as table rows of text (``TABLE_HEADER``'s columns), normal first."""
+    def num(x):
+        return format_number(x, ".1f")
+
+    normal = comparison["normal"]
+    side = next((e["prosthetic_side"] for e in comparison["prostheses"].values()), "right")
+    rows = [("normal (PD tracking)", num(normal["mean_abs_error_deg"][f"{side}_knee"]), "",
+             num(normal["mean_abs_error_deg"][f"{side}_ankle"]), "", str(normal["cycles_completed"]),
+             "yes" if normal["fell"] else "no")]
+    for label, e in comparison["prostheses"].items():
+        rows.append((label, num(e["knee_mean_abs_diff_deg"]), num(e["paper_knee_mean_abs_diff_deg"]),
+                     num(e["ankle_mean_abs_diff_deg"]), num(e["paper_ankle_mean_abs_diff_deg"]),
+                     str(e["cycles_completed"]), "yes" if e["fell"] else "no"))
+    return rows
+
+
 def format_comparison(comparison: dict) -> str:
     """The comparison as a fixed-width table (ours beside the paper's)."""
-    def num(x):
-        return format_number(x, "5.1f")
-
-    header = f"{'prosthesis':<24} {'knee diff':>9} {'paper':>6} {'ankle diff':>10} {'paper':>6} {'cycles':>6}  fell"
-    lines = [header, "-" * len(header)]
-    normal = comparison["normal"]
-    lines.append(
-        f"{'normal (PD tracking)':<24} {num(normal['mean_abs_error_deg']['right_knee']):>9} {'':>6} "
-        f"{num(normal['mean_abs_error_deg']['right_ankle']):>10} {'':>6} {normal['cycles_completed']:>6}  "
-        f"{'yes' if normal['fell'] else 'no'}"
-    )
-    for label, e in comparison["prostheses"].items():
-        lines.append(
-            f"{label:<24} {num(e['knee_mean_abs_diff_deg']):>9} {num(e['paper_knee_mean_abs_diff_deg']):>6} "
-            f"{num(e['ankle_mean_abs_diff_deg']):>10} {num(e['paper_ankle_mean_abs_diff_deg']):>6} "
-            f"{e['cycles_completed']:>6}  {'yes' if e['fell'] else 'no'}"
-        )
+    rows = [TABLE_HEADER, *comparison_rows(comparison)]
+    widths = [max(len(row[i]) for row in rows) for i in range(len(TABLE_HEADER))]
+    lines = ["  ".join(cell.ljust(w) if i == 0 else cell.rjust(w) for i, (cell, w) in enumerate(zip(row, widths)))
+             for row in rows]
+    lines.insert(1, "-" * len(lines[0]))
     lines.append("(mean absolute difference from the normal reference over the cycles after the first, degrees)")
     return "\n".join(lines)
+
+
+def markdown_comparison(comparison: dict) -> str:
+    """The comparison as a Markdown table (for the README and notes)."""
+    rows = [TABLE_HEADER, ("---",) * len(TABLE_HEADER), *comparison_rows(comparison)]
+    return "\n".join("| " + " | ".join(row) + " |" for row in rows)

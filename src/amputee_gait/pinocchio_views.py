@@ -49,23 +49,16 @@ def placements_view(data) -> np.ndarray:
     return view
 
 
-def motions_view(motions) -> np.ndarray:
-    """(n, 6) view of a vector of motions (``data.v``): [linear, angular], local frames."""
-    n = len(motions)
-    view = _whole_vector_view(motions[0].linear, n, 6)
+def spatial_vectors_view(vectors, what: str) -> np.ndarray:
+    """(n, 6) view of a vector of motions (``data.v``) or forces (``pin.StdVec_Force``).
+
+    Columns 0-2 are the linear part (velocity, force), 3-5 the angular part
+    (angular velocity, moment), in each joint's local frame.
+    """
+    n = len(vectors)
+    view = _whole_vector_view(vectors[0].linear, n, 6)
     base = _address(view)
     for j in range(n):
-        _check(_address(motions[j].linear) == base + 48 * j, "motions (linear)")
-        _check(_address(motions[j].angular) == base + 48 * j + 24, "motions (angular)")
-    return view
-
-
-def forces_view(forces) -> np.ndarray:
-    """(n, 6) view of a ``pin.StdVec_Force``: [force, moment], local frames."""
-    n = len(forces)
-    view = _whole_vector_view(forces[0].linear, n, 6)
-    base = _address(view)
-    for j in range(n):
-        _check(_address(forces[j].linear) == base + 48 * j, "forces (linear)")
-        _check(_address(forces[j].angular) == base + 48 * j + 24, "forces (angular)")
+        _check(_address(vectors[j].linear) == base + 48 * j, f"{what} (linear)")
+        _check(_address(vectors[j].angular) == base + 48 * j + 24, f"{what} (angular)")
     return view

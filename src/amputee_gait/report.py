@@ -16,11 +16,10 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .comparison import format_comparison, run_comparison
+from .comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
 from .errors import ConfigError
 from .io import DATA_DIR, atomic_write_bytes
 from .prosthesis_walk import SHIPPED_PROSTHESES
-from .runs import format_number
 
 # A wheel carries the top-level jobs/ inside the package; a source checkout reads it where it is.
 _PACKAGE_JOBS = Path(__file__).resolve().parent / "jobs"
@@ -63,27 +62,12 @@ def _figure_block(title: str, paths: list[Path], out_dir: Path, caption: str = "
 
 
 def _table_html(comparison: dict) -> str:
-    def cell(x):
-        return format_number(x, ".1f")
-
-    rows = []
-    normal = comparison["normal"]
-    rows.append(
-        f"<tr><td>normal (PD tracking)</td><td>{cell(normal['mean_abs_error_deg']['right_knee'])}</td><td></td>"
-        f"<td>{cell(normal['mean_abs_error_deg']['right_ankle'])}</td><td></td>"
-        f"<td>{normal['cycles_completed']}</td><td>{'yes' if normal['fell'] else 'no'}</td></tr>"
-    )
-    for label, e in comparison["prostheses"].items():
-        rows.append(
-            f"<tr><td>{html.escape(label)}</td><td>{cell(e['knee_mean_abs_diff_deg'])}</td>"
-            f"<td>{cell(e['paper_knee_mean_abs_diff_deg'])}</td><td>{cell(e['ankle_mean_abs_diff_deg'])}</td>"
-            f"<td>{cell(e['paper_ankle_mean_abs_diff_deg'])}</td><td>{e['cycles_completed']}</td>"
-            f"<td>{'yes' if e['fell'] else 'no'}</td></tr>"
-        )
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in TABLE_HEADER)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>"
+                   for row in comparison_rows(comparison))
     return (
-        "<table><thead><tr><th>walk</th><th>knee diff (deg)</th><th>paper</th><th>ankle diff (deg)</th>"
-        "<th>paper</th><th>cycles</th><th>fell</th></tr></thead><tbody>" + "".join(rows) + "</tbody></table>"
-        "<p class=caption>Mean absolute difference of the (prosthetic, right) knee flexion and ankle angle from "
+        f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+        "<p class=caption>Mean absolute difference of the (prosthetic) knee flexion and ankle angle from "
         "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
         "figures: knee 5.9&deg; hydraulic, 11.6&deg; elastic, 13.2&deg; friction; ankle 11&deg;.</p>"
     )

@@ -29,7 +29,7 @@ from .contact import ContactParameters, FeetContact
 from .errors import ConfigError
 from .events import GaitEvent, GaitEventDetector
 from .model import GaitModel
-from .pinocchio_views import forces_view, motions_view, placements_view
+from .pinocchio_views import placements_view, spatial_vectors_view
 from .urdf_builder import SIDES
 
 
@@ -162,8 +162,8 @@ class Simulator:
         self.feet = FeetContact(self._foot_ids, gait_model.contact_points_local, self.contact)
         # Views into Pinocchio's memory, valid for the life of self.data / self.fext.
         self.placements = placements_view(self.data)
-        self.motions = motions_view(self.data.v)
-        self.forces = forces_view(self.fext)
+        self.motions = spatial_vectors_view(self.data.v, "joint velocities")
+        self.forces = spatial_vectors_view(self.fext, "external forces")
         self.grf = self.feet.grf
         self.tau = np.zeros(model.nv)
         # RK4 stage buffers: rows are stages 1..4 of q, v and a.

@@ -12,6 +12,7 @@ import logging
 import sys
 from pathlib import Path
 
+from ..argtypes import positive_int
 from ..errors import ConfigError
 
 # optimise <problem>: the command names the job kind it runs.
@@ -20,16 +21,6 @@ COMMAND_KINDS = {
     "prosthesis": "design the prosthetic knee and ankle coefficients (paper sec. 2.2)",
 }
 KNEE_KINDS = ("hydraulic", "elastic", "friction")  # as controllers.knee, without importing numba here
-
-
-def _process_count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
-    return value
 
 
 def add_optimise_parser(subparsers) -> argparse.ArgumentParser:
@@ -45,7 +36,7 @@ def add_optimise_parser(subparsers) -> argparse.ArgumentParser:
                            help="knee controller to design (must match the job's [prosthesis] knee, if set)")
         p.add_argument("--out", type=Path, default=None, help="output folder (default: the job's [output] folder)")
         where = p.add_mutually_exclusive_group()
-        where.add_argument("--workers", type=_process_count, default=1,
+        where.add_argument("--workers", type=positive_int, default=1,
                            help="evaluate in N local processes (default 1: in this process)")
         where.add_argument("--scheduler", default=None, metavar="ADDRESS",
                            help="evaluate on a Dask cluster, e.g. tcp://10.0.0.5:8786 (needs amputee-gait[dask])")
