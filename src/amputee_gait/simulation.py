@@ -25,7 +25,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from .contact import ContactParameters, FeetContact
+from .contact import ContactParameters, FeetContact, feet_contact
 from .errors import ConfigError
 from .events import GaitEvent, GaitEventDetector
 from .model import GaitModel
@@ -71,7 +71,7 @@ class SimulationOptions:
     Attributes:
         dt_s: fixed RK4 step, s. The default is the largest step at which halving
             it changes the joint angles over the first gait cycle by < 0.5 deg
-            (``tests/test_convergence.py``).
+            (``tests/test_simulation_physics.py``).
         duration_s: simulated time, s.
         record_interval_s: sampling interval of the recorded trajectory, s
             (rounded to a whole number of steps).
@@ -160,6 +160,7 @@ class Simulator:
             self.fext.append(pin.Force.Zero())
         self._foot_ids = [gait_model.foot_joint_ids[side] for side in SIDES]
         self.feet = FeetContact(self._foot_ids, gait_model.contact_points_local, self.contact)
+        self._contact_workspace = self.feet.workspace
         # Views into Pinocchio's memory, valid for the life of self.data / self.fext.
         self.placements = placements_view(self.data)
         self.motions = spatial_vectors_view(self.data.v, "joint velocities")
@@ -190,8 +191,9 @@ class Simulator:
 
         The returned array is Pinocchio's ``data.ddq``, overwritten by the next call.
         """
+        # contact_forces() inlined: three Python calls fewer per stage (~1 us per step, profiled).
         pin.forwardKinematics(self.model, self.data, q, v)
-        self.feet.compute(self.placements, self.motions, self.forces, False)
+        feet_contact(self.placements, self.motions, self.forces, self._contact_workspace, False)
         self.controller.torques(t, q, v, self.tau)
         return pin.aba(self.model, self.data, q, v, self.tau, self.fext)
 

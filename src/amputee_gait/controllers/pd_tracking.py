@@ -218,6 +218,8 @@ class PDTrackingController:
         self.reference = reference
         self._model = gait_model.model
         self._data = self._model.createData()
+        # A view of Pinocchio's COM velocity (indexing data.vcom afresh costs 1.4 us, every step).
+        self._com_velocity = self._data.vcom[0]
         self._coeffs = np.ascontiguousarray(reference.coefficient_array())
         self._p = np.zeros(_N_P)
         self._p[_P_K : _P_K + 7] = parameters.gains.stiffness_nm_per_rad
@@ -259,7 +261,7 @@ class PDTrackingController:
         gain = params.balance_velocity_gain_rad_s_per_m
         if gain:
             pin.centerOfMass(self._model, self._data, q, v)
-            offset = gain * (self._data.vcom[0][0] - params.balance_nominal_speed_m_s)
+            offset = gain * (self._com_velocity[0] - params.balance_nominal_speed_m_s)
             for s, side in enumerate(SIDES):
                 self._p[_P_BAL + s] = 0.0 if self._loaded[side] else offset
 

@@ -105,6 +105,11 @@ class ProsthesisDesignProblem:
     cycles: int = 6
     dt_s: float = SimulationOptions.dt_s
 
+    @property
+    def normal_gains_path(self) -> Path:
+        """The normal walk's gains file (``normal_gains`` is ``"default"`` or an absolute path)."""
+        return DEFAULT_GAINS if self.normal_gains == "default" else Path(self.normal_gains)
+
     def prosthesis_parameters(self, x) -> ProsthesisParameters:
         values = dict(self.fixed)
         for parameter, value in zip(self.free, np.asarray(x, dtype=float).tolist(), strict=True):
@@ -118,8 +123,8 @@ class ProsthesisDesignProblem:
         except ConfigError as exc:  # e.g. stance_off_n above stance_on_n in a corner of the bounds
             return Evaluation(cost=2.0 * self.weights.fall_penalty_deg, metrics={"invalid": str(exc)})
         walk = simulate_prosthesis(gait_model, side, reference, prosthesis, self.cycles,
-                                   normal_gains=Path(self.normal_gains), intact=self.intact, dt_s=self.dt_s)
-        cycle_s = _normal_cycle_s(self.normal_gains, reference)
+                                   normal_gains=self.normal_gains_path, intact=self.intact, dt_s=self.dt_s)
+        cycle_s = _normal_cycle_s(str(self.normal_gains_path), reference)
         terms = [(self.weights.knee_weight, walk.knee_mean_abs_diff_deg),
                  (self.weights.ankle_weight, walk.ankle_mean_abs_diff_deg)]
         used = [(w, e) for w, e in terms if w > 0 and math.isfinite(e)]
@@ -170,12 +175,12 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
     model = _resolve(section.string("name", "transfemoral"), shipped_models(), base_dir)
     reference = _resolve(section.string("reference", "winter1991"), SHIPPED_REFERENCES, base_dir)
     gains = section.string("normal_gains", "default")
-    normal_gains = str(DEFAULT_GAINS) if gains == "default" else str((base_dir / gains).resolve())
+    normal_gains = gains if gains == "default" else str((base_dir / gains).resolve())
     intact = section.string("intact", "pd", choices=INTACT_MODES)
     section.finish()
     try:
         _load(model, reference)
-        load_gains(Path(normal_gains))
+        load_gains(DEFAULT_GAINS if normal_gains == "default" else Path(normal_gains))
     except AmputeeGaitError as exc:
         raise ConfigError(f"{root.source}: model: {exc}") from None
 

@@ -238,8 +238,9 @@ def convergence_figure(optimisation_dir: str | Path) -> Figure | None:
     evaluations = _evaluation_costs(log_path) if log_path.is_file() else np.array([])
     if not history and not evaluations.size:
         return None
-    fig = Figure(figsize=(10.0, 3.6), layout="constrained")
-    axes = fig.subplots(1, 2)
+    # A shipped result manifest comes without its (large) evaluation log: then one panel.
+    fig = Figure(figsize=(10.0, 3.6) if evaluations.size else (5.5, 3.6), layout="constrained")
+    axes = fig.subplots(1, 2) if evaluations.size else [fig.subplots()]
     ax = axes[0]
     if history:
         phases = [phase for phase, _ in history]
@@ -255,22 +256,20 @@ def convergence_figure(optimisation_dir: str | Path) -> Figure | None:
     ax.set_xlabel("generation / iteration")
     ax.set_ylabel("best cost")
     ax.set_title("best cost (result.json history)")
-    ax = axes[1]
     if evaluations.size:
+        ax = axes[1]
         number = np.arange(1, evaluations.size + 1)
         ax.plot(number, evaluations, ".", color="0.6", markersize=3, label="evaluation", gid="evaluations")
         ax.plot(number, np.minimum.accumulate(evaluations), color="tab:red", label="best so far", gid="best_so_far")
         ax.legend(fontsize="small", frameon=False)
-    else:
-        _note(ax, "no evaluations.jsonl")
-    ax.set_xlabel("evaluation")
-    ax.set_ylabel("cost")
-    ax.set_title(f"every evaluation ({evaluations.size}, evaluations.jsonl)")
+        ax.set_xlabel("evaluation")
+        ax.set_ylabel("cost")
+        ax.set_title(f"every evaluation ({evaluations.size}, evaluations.jsonl)")
     for ax in axes:
         ax.grid(True, color="0.92")
         if ax.has_data() and all(y > 0 for line in ax.get_lines() for y in line.get_ydata()):
             ax.set_yscale("log")
-    fig.suptitle(f"Optimisation convergence: {folder}")
+    fig.suptitle(f"Optimisation convergence: {folder.name}")
     return fig
 
 
