@@ -50,14 +50,15 @@ def test_generator_reports_bad_subject_without_traceback(tmp_path, capsys):
 
 
 def test_normal_is_a_shipped_model():
-    assert shipped_models()["normal"].resolve() == NORMAL_URDF
+    # An installed package carries its own copy of urdf/; a checkout reads the file itself.
+    assert shipped_models()["normal"].read_bytes() == NORMAL_URDF.read_bytes()
 
 
 @pytest.mark.parametrize("how", ["name", "path", "str_path"])
 def test_load_by_name_or_path(how):
     arg = {"name": "normal", "path": NORMAL_URDF, "str_path": str(NORMAL_URDF)}[how]
     model = load_model(arg)
-    assert model.path.resolve() == NORMAL_URDF
+    assert model.path.read_bytes() == NORMAL_URDF.read_bytes()
     assert model.model.nq == model.model.nv == 9
     assert model.model.njoints == 10  # universe + 9
     np.testing.assert_allclose(model.model.gravity.linear, [0.0, 0.0, -9.81])

@@ -58,3 +58,65 @@ def test_the_reports_images_load_in_a_real_browser(study, tmp_path):
     assert match, "the report's load handler did not run"
     loaded, total = map(int, match.groups())
     assert total >= 8 and loaded == total
+
+
+TINY_NORMAL = """\
+kind = "normal"
+seed = 2
+[parameters.free]
+k_knee = { low = 2300.0, high = 2500.0 }
+[parameters.fixed]
+k_hip = 2408.0
+k_ankle = 3219.0
+c_hip = 92.0
+c_knee = 90.0
+c_ankle = 27.0
+k_hat = 5691.0
+c_hat = 796.0
+swing_extra_hip_rad = 0.108
+swing_extra_knee_rad = 0.022
+swing_extra_ankle_rad = 0.063
+phase_reset = false
+[simulation]
+cycles = 2
+[optimiser.differential_evolution]
+popsize = 1
+maxiter = 0
+[optimiser.local]
+maxfev = 0
+"""
+TINY_PROSTHESIS = """\
+kind = "prosthesis"
+seed = 2
+[parameters.free]
+ankle_stiffness_stance_nm_per_rad = { low = 500.0, high = 900.0 }
+[simulation]
+cycles = 2
+[optimiser.differential_evolution]
+popsize = 1
+maxiter = 0
+[optimiser.local]
+maxfev = 0
+"""
+
+
+def test_from_scratch_reruns_every_job_and_uses_their_results(tmp_path, monkeypatch):
+    from amputee_gait import report
+
+    jobs = tmp_path / "jobs"
+    jobs.mkdir()
+    (jobs / "normal.toml").write_text(TINY_NORMAL)
+    for knee in SHIPPED_PROSTHESES:
+        (jobs / f"prosthesis_{knee}.toml").write_text(TINY_PROSTHESIS)
+    monkeypatch.setattr(report, "JOBS_DIR", jobs)
+    out = tmp_path / "study"
+    comparison = report.reproduce(out, cycles=2, from_scratch=True, workers=1, show_progress=False)
+    for knee in SHIPPED_PROSTHESES:
+        design = json.loads((out / "optimisation" / f"prosthesis_{knee}" / "prosthesis.json").read_text())
+        assert design["prosthesis"]["knee"] == knee
+        # The design job drove the intact joints with the freshly fitted gains, not the shipped ones.
+        assert design["normal_gains"] == str(out / "optimisation" / "normal" / "gains.json")
+        assert comparison["prostheses"][knee]["prosthesis"] == design["prosthesis"]
+        assert (out / "optimisation" / f"prosthesis_{knee}" / "result.json").is_file()
+    assert comparison["normal"]["gains"] == str(out / "optimisation" / "normal" / "gains.json")
+    assert (out / "report.html").is_file()

@@ -47,6 +47,8 @@ def _add_compare(sub) -> None:
     p.add_argument("--prosthesis", action="append", type=Path, default=None, metavar="PARAMS",
                    help="prosthesis parameter file; repeatable (default: the three shipped optimised prostheses)")
     p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles per walk (default 10)")
+    p.add_argument("--gains", type=Path, default=None,
+                   help="normal-walk gains, also driving the intact joints (default: the shipped gains)")
     p.add_argument("--intact", choices=("pd", "replay"), default="pd",
                    help="drive the intact joints by the normal PD law (default) or replay its torques")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -108,7 +110,7 @@ def _run_compare(args) -> int:
     from .comparison import format_comparison, run_comparison
 
     comparison = run_comparison(args.out, models=args.model, prostheses=args.prosthesis, cycles=args.cycles,
-                                intact=args.intact, show_progress=not args.quiet)
+                                intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains)
     print(format_comparison(comparison))
     print(f"wrote {args.out / 'comparison.json'}")
     return 0

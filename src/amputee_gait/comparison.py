@@ -50,6 +50,7 @@ def run_comparison(
     cycles: int = 10,
     intact: str = "pd",
     show_progress: bool = True,
+    normal_gains: Path | None = None,
 ) -> dict:
     """Simulate normal + every (model, prosthesis) pair; write ``comparison.json``; return it.
 
@@ -58,6 +59,8 @@ def run_comparison(
         prostheses: prosthesis parameter files (default: the three shipped optimised ones).
         cycles: gait cycles per walk.
         intact: how the intact joints are driven (``pd`` or ``replay``).
+        normal_gains: the normal walk's gains file, also driving the amputees'
+            intact joints (default: the shipped gains).
     """
     out_dir = Path(out_dir)
     reference = load_reference()
@@ -67,14 +70,15 @@ def run_comparison(
     params = [(path, *load_prosthesis_parameters(path)) for path in files]
 
     normal_model = load_model("normal")
-    normal = load_gains()
+    normal = load_gains(normal_gains)
     runs = 1 + len(loaded_models) * len(params)
     with progress_bar(runs, show_progress, "walks", unit="walks") as tick:
         options = walk_options(cycles, normal.cycle_s or reference.cycle_s)
         result = simulate_walk(normal_model, reference, normal, options)
         metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
-        normal_entry = {"model": str(normal_model.path), "gains": str(DEFAULT_GAINS), **_walk_entry(result, metrics)}
+        normal_entry = {"model": str(normal_model.path), "gains": str(normal_gains or DEFAULT_GAINS),
+                        **_walk_entry(result, metrics)}
         write_json(out_dir / "normal" / "summary.json", normal_entry)
         done = 1
         tick(done)
@@ -84,7 +88,8 @@ def run_comparison(
                 label = prosthesis.knee if len(loaded_models) == 1 else f"{prosthesis.knee}@{Path(gait_model.path).stem}"
                 if label in entries:
                     label = f"{label}:{Path(path).stem}"
-                walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles, intact=intact)
+                walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles,
+                                           normal_gains=normal_gains, intact=intact)
                 entry = {
                     "knee": prosthesis.knee,
                     "model": str(gait_model.path),

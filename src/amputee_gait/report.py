@@ -100,13 +100,14 @@ def reproduce(
 
     started = time.perf_counter()
     out_dir = Path(out_dir)
-    prostheses = None
+    prostheses = gains = None
     if from_scratch:
         gains, prostheses = _run_jobs(out_dir, workers, show_progress)
         missing = [p for p in (gains, *prostheses) if not p.is_file()]
         if missing:
             raise ConfigError(f"the optimisations did not write {', '.join(map(str, missing))}")
-    comparison = run_comparison(out_dir, prostheses=prostheses, cycles=cycles, show_progress=show_progress)
+    comparison = run_comparison(out_dir, prostheses=prostheses, cycles=cycles, show_progress=show_progress,
+                                normal_gains=gains)
     reference = load_reference(comparison["reference"])
     figures_dir = out_dir / "figures"
     normal = load_run(out_dir / "normal", label="normal")
