@@ -35,7 +35,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ConfigError
+from ..errors import ConfigError, reject_unknown_keys
 from ..events import GaitEvent
 from ..model import GaitModel
 from ..reference import GaitReference
@@ -117,10 +117,7 @@ class PDTrackingParameters:
     @classmethod
     def from_dict(cls, data: dict, source: str = "gains") -> PDTrackingParameters:
         """Build from :meth:`to_dict` output, refusing unknown keys with a message naming them."""
-        known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
-        if unknown:
-            raise ConfigError(f"{source}: unknown controller key(s) {sorted(unknown)}; known: {sorted(known)}")
+        reject_unknown_keys(data, {f.name for f in fields(cls)}, source, "controller")
         values = dict(data)
         gains = values.pop("gains", {})
         gain_keys = {f.name for f in fields(PDGains)}

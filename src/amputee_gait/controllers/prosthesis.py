@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass, fields
 import numba
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, reject_unknown_keys
 from ..model import GaitModel
 from .knee import KNEE_KINDS, N_GEOMETRY, KneeGeometry, extension_stop_torque, knee_mechanism_torque
 
@@ -90,10 +90,7 @@ class ProsthesisParameters:
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "prosthesis parameters") -> ProsthesisParameters:
-        known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
-        if unknown:
-            raise ConfigError(f"{source}: unknown prosthesis key(s) {sorted(unknown)}; known: {sorted(known)}")
+        reject_unknown_keys(data, {f.name for f in fields(cls)}, source, "prosthesis")
         return cls(**data)
 
 
