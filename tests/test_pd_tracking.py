@@ -126,7 +126,7 @@ def test_bad_gains_are_refused():
 def test_gains_round_trip_through_a_dict():
     params = load_gains()
     assert PDTrackingParameters.from_dict(params.to_dict()) == params
-    with pytest.raises(ConfigError, match="unknown controller key"):
+    with pytest.raises(ConfigError, match="controller.hat_gain: unknown key"):
         PDTrackingParameters.from_dict({**params.to_dict(), "hat_gain": 3})
     assert len(params.gains.stiffness_nm_per_rad) == len(ACTUATED)
 

@@ -84,7 +84,7 @@ def run_comparison(
         tick(done)
         entries = {}
         for model_name, gait_model, side in loaded_models:
-            for path, prosthesis, document in params:
+            for path, prosthesis, completion in params:
                 label = prosthesis.knee if len(loaded_models) == 1 else f"{prosthesis.knee}@{Path(gait_model.path).stem}"
                 if label in entries:
                     label = f"{label}:{Path(path).stem}"
@@ -102,6 +102,7 @@ def run_comparison(
                     "paper_ankle_mean_abs_diff_deg": PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
                     **_walk_entry(walk.result, walk.metrics),
                     "prosthesis": prosthesis.to_dict(),
+                    **({"prosthesis_completion": completion} if completion else {}),
                 }
                 entries[label] = entry
                 run_dir = out_dir / label.replace("@", "_at_").replace(":", "_")

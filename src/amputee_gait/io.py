@@ -16,9 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .controllers.parameter_declarations import CONTROLLER_FIELDS
 from .controllers.pd_tracking import PDTrackingParameters
 from .errors import ConfigError
 from .events import GaitEvent
+from .parameter_fields import read_parameter_file
 from .simulation import SimulationResult
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
@@ -129,17 +131,25 @@ def load_trajectory(path: Path) -> SimulationResult:
 
 
 def load_gains(path: Path | None = None) -> PDTrackingParameters:
-    """Controller parameters from a gains file (default: the shipped gains).
+    """Controller parameters from a gains file (default: the shipped gains); see :func:`load_gains_file`."""
+    return load_gains_file(path)[0]
+
+
+def load_gains_file(path: Path | None = None) -> tuple[PDTrackingParameters, dict]:
+    """Controller parameters from a gains file, and what its base filled in (``{}`` for a complete file).
 
     A gains file is JSON with a ``controller`` object as written by
-    :meth:`PDTrackingParameters.to_dict` (other keys, e.g. provenance, are kept
-    for the reader and ignored here).
+    :meth:`PDTrackingParameters.to_dict`, every field present, and optionally
+    ``provenance``. A file that gives only some fields must say which gains file
+    it completes: ``"extends": "default"`` (the shipped gains) or a path
+    relative to it.
     """
     path = Path(path) if path is not None else DEFAULT_GAINS
-    document = read_json(path, "gains")
-    if "controller" not in document:
-        raise ConfigError(f"gains file {path} has no 'controller' object")
-    return PDTrackingParameters.from_dict(document["controller"], source=f"gains file {path}")
+    values, completion = read_parameter_file(
+        path, "controller", CONTROLLER_FIELDS, "gains", lambda p: read_json(p, "gains"),
+        other_keys=("provenance",), shipped={"default": DEFAULT_GAINS},
+    )
+    return PDTrackingParameters.from_dict(values, source=f"gains file {path}"), completion
 
 
 def save_gains(path: Path, parameters: PDTrackingParameters, provenance: dict) -> None:

@@ -14,10 +14,12 @@ from functools import lru_cache
 from pathlib import Path
 
 from .controllers.amputee import AmputeeController, TorqueProfile
+from .controllers.parameter_declarations import PROSTHESIS_FIELDS
 from .controllers.pd_tracking import PDTrackingParameters
 from .controllers.prosthesis import ProsthesisParameters
 from .errors import ConfigError
 from .io import DATA_DIR, load_gains, read_json
+from .parameter_fields import read_parameter_file
 from .metrics import GaitMetrics, compute_metrics
 from .model import GaitModel, load_model
 from .reference import GaitReference
@@ -92,11 +94,19 @@ def simulate_prosthesis(
 
 
 def load_prosthesis_parameters(path: Path) -> tuple[ProsthesisParameters, dict]:
-    """Prosthesis parameters from a file with a ``prosthesis`` object; also returns the whole document."""
-    document = read_json(Path(path), "prosthesis parameters")
-    if "prosthesis" not in document:
-        raise ConfigError(f"prosthesis parameters file {path} has no 'prosthesis' object")
-    return ProsthesisParameters.from_dict(document["prosthesis"], source=str(path)), document
+    """Prosthesis parameters from a file's ``prosthesis`` object; also what its base filled in (``{}`` if complete).
+
+    Every field is required unless the file names the one it completes:
+    ``"extends": "hydraulic"`` (a shipped design) or a path relative to it.
+    ``model``, ``normal_gains``, ``intact`` and ``provenance`` record how the
+    design was made (written by ``optimise prosthesis``) and are not read here.
+    """
+    path = Path(path)
+    values, completion = read_parameter_file(
+        path, "prosthesis", PROSTHESIS_FIELDS, "prosthesis", lambda p: read_json(p, "prosthesis"),
+        other_keys=("model", "normal_gains", "intact", "provenance"), shipped=SHIPPED_PROSTHESES,
+    )
+    return ProsthesisParameters.from_dict(values, source=f"prosthesis file {path}"), completion
 
 
 def shipped_prosthesis(kind: str) -> tuple[ProsthesisParameters, dict]:

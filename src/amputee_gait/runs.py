@@ -8,7 +8,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from . import __version__
-from .io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
+from .io import DEFAULT_GAINS, load_gains_file, save_trajectory, write_json
 from .metrics import compute_metrics
 from .model import load_model
 from .reference import load_reference
@@ -27,7 +27,7 @@ def run_normal_walk(
     """Simulate ``cycles`` gait cycles of the normal walk; write trajectory.npz and summary.json."""
     gait_model = load_model(model)
     ref = load_reference(reference)
-    parameters = load_gains(gains)
+    parameters, completion = load_gains_file(gains)
     cycle_s = parameters.cycle_s or ref.cycle_s
     options = walk_options(cycles, cycle_s, dt_s)
     with progress_bar(options.duration_s, show_progress, "simulating") as update:
@@ -52,6 +52,7 @@ def run_normal_walk(
         "reference": ref.name,
         "gains": str(gains or DEFAULT_GAINS),
         "controller": asdict(parameters),
+        **({"gains_completion": completion} if completion else {}),
         "dt_s": options.dt_s,
         "amputee_gait_version": __version__,
     }

@@ -29,20 +29,20 @@ documented parameters of :class:`PDTrackingParameters`:
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field
 
 import numba
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ConfigError, reject_unknown_keys
+from ..errors import ConfigError
 from ..events import GaitEvent
 from ..model import GaitModel
+from ..parameter_fields import check_values, parse_table
 from ..reference import GaitReference
 from ..urdf_builder import SIDES
+from .parameter_declarations import ACTUATED, CONTROLLER_FIELDS, GAINS_FIELDS, HAT_MODES
 
-ACTUATED = ("right_hip", "right_knee", "right_ankle", "left_hip", "left_knee", "left_ankle", "hat")
-HAT_MODES = ("residual", "stance_hip")
 SWING_WINDOW = (0.6, 1.0)
 
 # Layout of the one float vector handed to the kernel (one argument, not nine:
@@ -68,14 +68,7 @@ class PDGains:
     damping_nm_s_per_rad: tuple[float, ...] = (30.0, 20.0, 10.0, 30.0, 20.0, 10.0, 300.0)
 
     def __post_init__(self) -> None:
-        for name in ("stiffness_nm_per_rad", "damping_nm_s_per_rad"):
-            values = getattr(self, name)
-            if len(values) != len(ACTUATED) or not all(
-                isinstance(x, (int, float)) and math.isfinite(x) and x >= 0 for x in values
-            ):
-                raise ConfigError(
-                    f"gains {name} = {values!r}: expected {len(ACTUATED)} finite numbers >= 0 for {', '.join(ACTUATED)}"
-                )
+        check_values(asdict(self), GAINS_FIELDS, "gains")
 
 
 @dataclass(frozen=True)
@@ -103,12 +96,10 @@ class PDTrackingParameters:
     cycle_s: float | None = None
 
     def __post_init__(self) -> None:
-        if self.hat_mode not in HAT_MODES:
-            raise ConfigError(f"hat_mode = {self.hat_mode!r}: expected one of {', '.join(HAT_MODES)}")
-        if len(self.swing_extra_rad) != 3:
-            raise ConfigError(f"swing_extra_rad = {self.swing_extra_rad!r}: expected (hip, knee, ankle) in rad")
-        if self.cycle_s is not None and not (isinstance(self.cycle_s, (int, float)) and 0.3 <= self.cycle_s <= 5.0):
-            raise ConfigError(f"cycle_s = {self.cycle_s!r}: expected a gait cycle of 0.3..5 s")
+        if not isinstance(self.gains, PDGains):
+            raise ConfigError(f"controller parameters: gains = {self.gains!r}: expected PDGains")
+        check_values({name: getattr(self, name) for name in self.__dataclass_fields__}, CONTROLLER_FIELDS,
+                     "controller parameters")
 
     def to_dict(self) -> dict:
         """A JSON-ready dict (the gains file format's ``controller`` section)."""
@@ -116,20 +107,9 @@ class PDTrackingParameters:
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "gains") -> PDTrackingParameters:
-        """Build from :meth:`to_dict` output, refusing unknown keys with a message naming them."""
-        reject_unknown_keys(data, {f.name for f in fields(cls)}, source, "controller")
-        values = dict(data)
-        gains = values.pop("gains", {})
-        gain_keys = {f.name for f in fields(PDGains)}
-        if not isinstance(gains, dict) or set(gains) - gain_keys:
-            raise ConfigError(f"{source}: 'gains' must be a table with keys {sorted(gain_keys)}")
-        try:
-            tuples = {k: tuple(float(x) for x in v) for k, v in gains.items()}
-            if "swing_extra_rad" in values:
-                values["swing_extra_rad"] = tuple(float(x) for x in values["swing_extra_rad"])
-        except (TypeError, ValueError) as exc:
-            raise ConfigError(f"{source}: gains and swing_extra_rad must be lists of numbers ({exc})") from None
-        return cls(gains=PDGains(**tuples), **values)
+        """Build from :meth:`to_dict` output, checked against :data:`CONTROLLER_FIELDS` (every key required)."""
+        values = parse_table(data, CONTROLLER_FIELDS, source, "controller")
+        return cls(gains=PDGains(**values.pop("gains")), **values)
 
 
 @numba.njit(cache=True)

@@ -10,15 +10,16 @@ a rest angle, ``tau = K (theta_rest - theta) - C theta_dot`` (dorsiflexion +).
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 
 import numba
 import numpy as np
 
-from ..errors import ConfigError, reject_unknown_keys
+from ..errors import ConfigError
 from ..model import GaitModel
+from ..parameter_fields import check_values, parse_table
 from .knee import KNEE_KINDS, N_GEOMETRY, KneeGeometry, extension_stop_torque, knee_mechanism_torque
+from .parameter_declarations import PROSTHESIS_FIELDS
 
 # Layout of the kernel's parameter vector.
 _P_KNEE_Q, _P_ANKLE_Q, _P_KIND, _P_KNEE_COEFF, _P_REST, _P_OMEGA = 0, 1, 2, 3, 4, 5
@@ -68,30 +69,25 @@ class ProsthesisParameters:
     stance_off_n: float = 20.0
 
     def __post_init__(self) -> None:
-        if self.knee not in KNEE_KINDS:
-            raise ConfigError(f"knee = {self.knee!r}: expected one of {', '.join(KNEE_KINDS)}")
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name == "knee":
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ConfigError(f"prosthesis parameter {f.name} = {value!r} must be a finite number")
-            if not f.name.endswith("_rad") and value < 0:
-                raise ConfigError(f"prosthesis parameter {f.name} = {value!r} must be >= 0")
-        if self.friction_regularisation_rad_s <= 0:
-            raise ConfigError("friction_regularisation_rad_s must be > 0")
-        if self.stance_off_n >= self.stance_on_n:
-            raise ConfigError(
-                f"stance_off_n = {self.stance_off_n} must be below stance_on_n = {self.stance_on_n} (hysteresis)"
-            )
+        values = asdict(self)
+        check_values(values, PROSTHESIS_FIELDS, "prosthesis parameters")
+        _check_hysteresis(values, "prosthesis parameters: ")
 
     def to_dict(self) -> dict:
         return asdict(self)
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "prosthesis parameters") -> ProsthesisParameters:
-        reject_unknown_keys(data, {f.name for f in fields(cls)}, source, "prosthesis")
-        return cls(**data)
+        """Build from :meth:`to_dict` output, checked against :data:`PROSTHESIS_FIELDS` (every key required)."""
+        values = parse_table(data, PROSTHESIS_FIELDS, source, "prosthesis")
+        _check_hysteresis(values, f"{source}: prosthesis.")
+        return cls(**values)
+
+
+def _check_hysteresis(values: dict, where: str) -> None:
+    if not values["stance_off_n"] < values["stance_on_n"]:
+        raise ConfigError(f"{where}stance_off_n = {values['stance_off_n']:g}: expected a force below stance_on_n = "
+                          f"{values['stance_on_n']:g} N (the stance switch's hysteresis)")
 
 
 @dataclass

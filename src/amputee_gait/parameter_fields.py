@@ -1,0 +1,245 @@
+"""One declaration per parameter file: each field's type, unit, range and whether it is required.
+
+A gains file, a prosthesis file and the job files that fit them all read the
+same :class:`Field` tuples, and :func:`parse_table` is the one place where a
+file's table is checked against them: every required key present, no unknown
+key, booleans real booleans, numbers finite and inside their physical range.
+Every message names the file, the dotted key, the value and what is accepted,
+so a user can fix the file from the message alone.
+
+A file may leave fields out only by saying which file it extends
+(``"extends": ...``, see :func:`merge_base`); what the base filled in is then
+reported, so a run's summary can record it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import ConfigError
+
+KINDS = ("number", "boolean", "choice", "table")
+EXTENDS = "extends"
+
+
+@dataclass(frozen=True)
+class Field:
+    """One key of a parameter file.
+
+    Attributes:
+        name: the key.
+        doc: what it is, for messages and the generated documentation.
+        kind: ``number``, ``boolean``, ``choice`` (a string from ``choices``) or
+            ``table`` (a nested object whose keys are ``fields``).
+        unit: the unit of a number ("" if dimensionless).
+        minimum, maximum: closed bounds of a number (None: unbounded on that side).
+        exclusive_minimum: the minimum itself is refused (e.g. a time constant > 0).
+        length: a list of exactly this many numbers instead of one number.
+        nullable: ``null`` is accepted and means "not set" (e.g. ``cycle_s``).
+        choices: the strings a ``choice`` accepts.
+        fields: the keys of a ``table``.
+    """
+
+    name: str
+    doc: str
+    kind: str = "number"
+    unit: str = ""
+    minimum: float | None = None
+    maximum: float | None = None
+    exclusive_minimum: bool = False
+    length: int | None = None
+    nullable: bool = False
+    choices: tuple[str, ...] = ()
+    fields: tuple[Field, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"field {self.name}: kind {self.kind!r} is not one of {KINDS}")
+
+    def accepted(self) -> str:
+        """What the field accepts, in words (the end of every message about it)."""
+        if self.kind == "boolean":
+            text = "true or false"
+        elif self.kind == "choice":
+            text = "one of " + ", ".join(repr(c) for c in self.choices)
+        elif self.kind == "table":
+            text = "an object with keys " + ", ".join(f.name for f in self.fields)
+        else:
+            low = "-inf" if self.minimum is None else f"{self.minimum:g}"
+            high = "inf" if self.maximum is None else f"{self.maximum:g}"
+            bracket = "(" if self.exclusive_minimum or self.minimum is None else "["
+            close = ")" if self.maximum is None else "]"
+            unit = f" {self.unit}" if self.unit else ""
+            number = f"a finite number in {bracket}{low}, {high}{close}{unit}"
+            text = f"a list of {self.length} numbers, each {number}" if self.length else number
+        return f"{text} or null" if self.nullable else text
+
+    def in_range(self, value: float) -> bool:
+        """Whether a finite number lies inside the field's bounds."""
+        if self.minimum is not None and (value <= self.minimum if self.exclusive_minimum else value < self.minimum):
+            return False
+        return self.maximum is None or value <= self.maximum
+
+    def check(self, value, where: str):
+        """``value`` converted (lists to tuples of float, numbers to float), or a ConfigError.
+
+        Args:
+            where: the file and dotted key, e.g. ``"gains file g.json: controller.cycle_s"``.
+        """
+        if value is None and self.nullable:
+            return None
+        if self.kind == "boolean":
+            if isinstance(value, bool):
+                return value
+        elif self.kind == "choice":
+            if isinstance(value, str) and value in self.choices:
+                return value
+        elif self.kind == "table":
+            if isinstance(value, dict):
+                return value
+        elif self.length is not None:
+            if isinstance(value, (list, tuple)) and len(value) == self.length and all(map(_is_number, value)):
+                if all(self.in_range(x) for x in value):
+                    return tuple(float(x) for x in value)
+        elif _is_number(value) and self.in_range(value):
+            return float(value)
+        raise ConfigError(f"{where} = {_shown(value)}: expected {self.accepted()}")
+
+
+def _is_number(value) -> bool:
+    # bool is an int in Python, but `true` is not a stiffness.
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _shown(value) -> str:
+    """The value as the user wrote it (JSON spelling for null and booleans), kept short."""
+    if value is None or isinstance(value, bool):
+        return {None: "null", True: "true", False: "false"}[value]
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def dotted(prefix: str, name: str) -> str:
+    return f"{prefix}.{name}" if prefix else name
+
+
+def by_name(fields: tuple[Field, ...]) -> dict[str, Field]:
+    return {f.name: f for f in fields}
+
+
+def parse_table(data, fields: tuple[Field, ...], source: str, prefix: str) -> dict:
+    """Check the object ``data`` (key ``prefix`` of file ``source``) against ``fields``; return its values.
+
+    Every field is required (a file that wants defaults says ``extends``);
+    nested tables are checked recursively and returned as dicts.
+    """
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: {prefix} = {_shown(data)}: expected an object with keys "
+                          + ", ".join(f.name for f in fields))
+    known = by_name(fields)
+    unknown = [key for key in data if key not in known]
+    if unknown:
+        raise ConfigError(f"{source}: {dotted(prefix, unknown[0])}: unknown key (known in {prefix}: "
+                          f"{', '.join(known)})")
+    missing = [f for f in fields if f.name not in data]
+    if missing:
+        f = missing[0]
+        raise ConfigError(f"{source}: {dotted(prefix, f.name)} is missing: expected {f.accepted()} ({f.doc}); "
+                          'give it, or name the file this one completes with "extends"')
+    values = {}
+    for f in fields:
+        where = f"{source}: {dotted(prefix, f.name)}"
+        value = f.check(data[f.name], where)
+        values[f.name] = parse_table(value, f.fields, source, dotted(prefix, f.name)) if f.kind == "table" else value
+    return values
+
+
+def check_values(values: dict, fields: tuple[Field, ...], source: str) -> None:
+    """Check already-built values (e.g. a dataclass's attributes) against ``fields``; tables are skipped."""
+    for f in fields:
+        if f.kind != "table":
+            f.check(values[f.name], f"{source}: {f.name}")
+
+
+def merge_base(data: dict, base: dict, fields: tuple[Field, ...], prefix: str) -> tuple[dict, list[str]]:
+    """``data`` completed from ``base`` key by key; also the dotted keys that came from the base.
+
+    Only declared keys are filled (an unknown key in ``data`` is left for
+    :func:`parse_table` to refuse); nested tables are completed recursively.
+    """
+    if not isinstance(data, dict):
+        return data, []
+    merged = dict(data)
+    filled: list[str] = []
+    for f in fields:
+        key = dotted(prefix, f.name)
+        if f.name not in base:
+            continue
+        if f.name not in data:
+            merged[f.name] = base[f.name]
+            filled.append(key)
+        elif f.kind == "table" and isinstance(base[f.name], dict):
+            merged[f.name], inner = merge_base(data[f.name], base[f.name], f.fields, key)
+            filled += inner
+    return merged, filled
+
+
+def read_parameter_file(
+    path: Path, section: str, fields: tuple[Field, ...], what: str, read: Callable[[Path], dict],
+    other_keys: tuple[str, ...] = (), shipped: dict[str, Path] | None = None, _chain: tuple[Path, ...] = (),
+) -> tuple[dict, dict]:
+    """The checked ``section`` object of a parameter file, completed from its base if it names one.
+
+    Args:
+        path: the JSON file.
+        section: its object holding the fields (``controller``, ``prosthesis``).
+        what: the file's kind in messages (``gains``, ``prosthesis``).
+        read: reads a file's JSON object, raising ConfigError naming it.
+        other_keys: top-level keys besides ``section`` and ``extends`` (kept for readers, e.g. provenance).
+        shipped: names ``extends`` may use for shipped files.
+
+    Returns:
+        The values, and the completion record: ``{}`` for a complete file, else
+        ``{"extends": base path, "filled_from_base": [dotted keys]}``.
+    """
+    path = Path(path)
+    source = f"{what} file {path}"
+    document = read(path)
+    unknown = [key for key in document if key not in (section, EXTENDS, *other_keys)]
+    if unknown:
+        raise ConfigError(f"{source}: {unknown[0]}: unknown top-level key (known: {', '.join((section, EXTENDS, *other_keys))})")
+    if section not in document:
+        raise ConfigError(f"{source}: {section} is missing: expected an object with keys "
+                          + ", ".join(f.name for f in fields))
+    if EXTENDS not in document:
+        return parse_table(document[section], fields, source, section), {}
+    base = document[EXTENDS]
+    names = sorted(shipped or {})
+    hint = f"expected a shipped {what} file ({', '.join(map(repr, names))}) or the path of one, relative to this file"
+    if not isinstance(base, str) or not base:
+        raise ConfigError(f"{source}: {EXTENDS} = {_shown(base)}: {hint}")
+    base_path = (shipped or {}).get(base) or path.parent / base
+    chain = (*_chain, path.resolve())
+    if base_path.resolve() in chain:
+        raise ConfigError(f"{source}: {EXTENDS} = {base!r}: the files extend each other in a circle")
+    try:
+        base_values, _ = read_parameter_file(base_path, section, fields, what, read, other_keys, shipped, chain)
+    except ConfigError as exc:
+        raise ConfigError(f"{source}: {EXTENDS} = {base!r}: {exc}") from None
+    merged, filled = merge_base(document[section], base_values, fields, section)
+    return parse_table(merged, fields, source, section), {"extends": str(base_path), "filled_from_base": filled}
+
+
+def markdown_table(fields: tuple[Field, ...], prefix: str = "") -> str:
+    """The fields as a Markdown table (key, accepted values, meaning): the files' documentation."""
+    rows = []
+    for f in fields:
+        key = dotted(prefix, f.name)
+        if f.kind == "table":
+            rows.append(markdown_table(f.fields, key).split("\n", 2)[2])
+        else:
+            rows.append(f"| `{key}` | {f.accepted()} | {f.doc} |")
+    return "| key | accepted | meaning |\n| --- | --- | --- |\n" + "\n".join(rows)
