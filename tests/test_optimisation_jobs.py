@@ -108,7 +108,7 @@ def test_the_job_hash_ignores_comments_and_the_output_folder_but_not_a_value(tmp
         ("k_hip = 1500.0", "k_hip = 1500.0\nk_right_hip = 1.0", "parameters.fixed.k_right_hip"),
         ("k_hip = 1500.0", 'k_hip = 1500.0\nhat_mode = "hips"', "parameters.fixed.hat_mode"),
         ("phase_reset = false", "phase_reset = 0", "parameters.fixed.phase_reset"),
-        ("c_right_hip = { low = 10.0", "c_right_hip = { low = -10.0", "parameters"),
+        ("c_right_hip = { low = 10.0", "c_right_hip = { low = -10.0", "parameters.free.c_right_hip"),
         ("knee = 2.0", "elbow = 2.0", "cost.joint_weights.elbow"),
         ("knee = 2.0", "knee = 2.0, right_knee = 1.0", "cost.joint_weights.right_knee"),
         ("[cost]", "[cost]\nfall_penalty_deg = -1", "cost.fall_penalty_deg"),

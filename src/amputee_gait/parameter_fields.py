@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .errors import ConfigError
@@ -76,6 +76,16 @@ class Field:
             number = f"a finite number in {bracket}{low}, {high}{close}{unit}"
             text = f"a list of {self.length} numbers, each {number}" if self.length else number
         return f"{text} or null" if self.nullable else text
+
+    def element(self) -> Field:
+        """The field of one entry of a list field (e.g. one joint's stiffness)."""
+        return replace(self, length=None, nullable=False)
+
+    def check_bounds(self, low: float, high: float, where: str) -> None:
+        """Refuse optimisation bounds that reach outside the field's range."""
+        if not (self.in_range(low) and self.in_range(high)):
+            raise ConfigError(f"{where} = {{ low = {low:g}, high = {high:g} }}: both bounds must be "
+                              f"{self.element().accepted()}")
 
     def in_range(self, value: float) -> bool:
         """Whether a finite number lies inside the field's bounds."""
@@ -178,12 +188,13 @@ def merge_base(data: dict, base: dict, fields: tuple[Field, ...], prefix: str) -
         key = dotted(prefix, f.name)
         if f.name not in base:
             continue
-        if f.name not in data:
+        if f.kind == "table" and isinstance(base[f.name], dict):
+            # Recorded leaf by leaf, even when the whole table comes from the base.
+            merged[f.name], inner = merge_base(data.get(f.name, {}), base[f.name], f.fields, key)
+            filled += inner
+        elif f.name not in data:
             merged[f.name] = base[f.name]
             filled.append(key)
-        elif f.kind == "table" and isinstance(base[f.name], dict):
-            merged[f.name], inner = merge_base(data[f.name], base[f.name], f.fields, key)
-            filled += inner
     return merged, filled
 
 

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ..argtypes import positive_int
+from ..controllers.parameter_declarations import KNEE_KINDS
 from ..errors import ConfigError
 
 # optimise <problem>: the command names the job kind it runs.
@@ -20,7 +21,6 @@ COMMAND_KINDS = {
     "normal": "fit the PD tracking gains of the normal walk (paper sec. 2.1)",
     "prosthesis": "design the prosthetic knee and ankle coefficients (paper sec. 2.2)",
 }
-KNEE_KINDS = ("hydraulic", "elastic", "friction")  # as controllers.knee, without importing numba here
 
 
 def add_optimise_parser(subparsers) -> argparse.ArgumentParser:

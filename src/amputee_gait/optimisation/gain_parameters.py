@@ -23,8 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..controllers.pd_tracking import ACTUATED, HAT_MODES, PDGains, PDTrackingParameters
+from ..controllers.parameter_declarations import CONTROLLER_FIELDS, GAINS_FIELDS
+from ..controllers.pd_tracking import ACTUATED, PDGains, PDTrackingParameters
 from ..errors import ConfigError
+from ..parameter_fields import Field, by_name
 from .problem import FreeParameter, free_to_dict, parse_free_parameters
 from .toml_tables import Table
 
@@ -36,6 +38,16 @@ SCALAR_SLOTS = (
 SLOTS = tuple(f"{g}_{joint}" for g in "kc" for joint in ACTUATED) + SCALAR_SLOTS
 TIES = {f"{g}_{kind}": (f"{g}_right_{kind}", f"{g}_left_{kind}") for g in "kc" for kind in LEG_KINDS}
 PARAMETER_NAMES = tuple(TIES) + SLOTS
+_CONTROLLER = by_name(CONTROLLER_FIELDS)
+
+
+def field_of(slot: str) -> Field:
+    """The declared field (its unit and range) whose value, or list entry, a slot sets."""
+    if slot.startswith("swing_extra_"):
+        return _CONTROLLER["swing_extra_rad"].element()
+    if slot in _CONTROLLER:
+        return _CONTROLLER[slot]
+    return GAINS_FIELDS[0 if slot.startswith("k_") else 1].element()
 
 
 def slots_of(name: str) -> tuple[str, ...]:
@@ -105,9 +117,11 @@ def parse_gain_parameters(table: Table) -> GainParameterisation:
     free = parse_free_parameters(table.table("free", required=True), PARAMETER_NAMES)
     set_by: dict[str, str] = {}  # slot -> the job-file key that sets it
     for parameter in free:
-        _claim(set_by, parameter.name, f"parameters.free.{parameter.name}", table)
+        key = f"parameters.free.{parameter.name}"
+        for slot in _claim(set_by, parameter.name, key, table):
+            field_of(slot).check_bounds(parameter.low, parameter.high, f"{table.source}: {key}")
     fixed_table = table.table("fixed")
-    hat_mode = fixed_table.string("hat_mode", PDTrackingParameters.hat_mode, choices=HAT_MODES)
+    hat_mode = fixed_table.string("hat_mode", PDTrackingParameters.hat_mode, choices=_CONTROLLER["hat_mode"].choices)
     phase_reset = fixed_table.boolean("phase_reset", PDTrackingParameters.phase_reset)
     values = _default_slots()
     for name in fixed_table.names():
@@ -118,7 +132,7 @@ def parse_gain_parameters(table: Table) -> GainParameterisation:
             raise fixed_table.error(name, f"unknown parameter (known: {known})")
         value = fixed_table.number(name)
         for slot in _claim(set_by, name, f"parameters.fixed.{name}", table):
-            values[slot] = value
+            values[slot] = field_of(slot).check(value, f"{table.source}: parameters.fixed.{name}")
     fixed_table.finish()
     table.finish()
     free_slots = {slot for parameter in free for slot in slots_of(parameter.name)}

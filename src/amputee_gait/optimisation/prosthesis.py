@@ -29,7 +29,7 @@ which ``amputee-gait compare --prosthesis`` reads.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import ClassVar
@@ -37,11 +37,12 @@ from typing import ClassVar
 import numpy as np
 
 from ..controllers.amputee import INTACT_MODES
-from ..controllers.knee import KNEE_KINDS
+from ..controllers.parameter_declarations import PROSTHESIS_FIELDS
 from ..controllers.prosthesis import ProsthesisParameters
 from ..errors import AmputeeGaitError, ConfigError
 from ..io import DEFAULT_GAINS, load_gains, write_json
 from ..model import GaitModel, shipped_models
+from ..parameter_fields import by_name
 from ..prosthesis_urdf import load_prosthetic_model
 from ..prosthesis_walk import simulate_prosthesis
 from ..reference import SHIPPED as SHIPPED_REFERENCES
@@ -51,7 +52,8 @@ from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_paramet
 from .toml_tables import Table
 from .walk_cost import fall_penalty
 
-NUMERIC_FIELDS = tuple(f.name for f in fields(ProsthesisParameters) if f.name != "knee")
+FIELDS = by_name(PROSTHESIS_FIELDS)
+NUMERIC_FIELDS = tuple(name for name, f in FIELDS.items() if f.kind == "number")
 LOG_PREFIX = "log10_"
 PARAMETER_NAMES = NUMERIC_FIELDS + tuple(LOG_PREFIX + name for name in NUMERIC_FIELDS)
 
@@ -185,13 +187,13 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         raise ConfigError(f"{root.source}: model: {exc}") from None
 
     prosthesis = root.table("prosthesis", required=True)
-    fixed: dict[str, object] = {"knee": prosthesis.string("knee", choices=KNEE_KINDS)}
+    fixed: dict[str, object] = {"knee": prosthesis.string("knee", choices=FIELDS["knee"].choices)}
     for name in prosthesis.names():
         if name == "knee":
             continue
         if name not in NUMERIC_FIELDS:
             raise prosthesis.error(name, f"unknown prosthesis parameter (known: knee, {', '.join(NUMERIC_FIELDS)})")
-        fixed[name] = prosthesis.number(name)
+        fixed[name] = FIELDS[name].check(prosthesis.number(name), f"{root.source}: prosthesis.{name}")
     prosthesis.finish()
 
     parameters = root.table("parameters", required=True)
@@ -204,6 +206,8 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
             other = seen.get(target, f"prosthesis.{target}")
             raise ConfigError(f"{root.source}: parameters.free.{parameter.name}: sets {target}, as {other} does")
         seen[target] = f"parameters.free.{parameter.name}"
+        scale = (lambda v: 10.0**v) if parameter.name.startswith(LOG_PREFIX) else float
+        FIELDS[target].check_bounds(scale(parameter.low), scale(parameter.high), f"{root.source}: {seen[target]}")
     try:  # a design at the centre of the bounds must be valid, or the bounds are wrong
         ProsthesisDesignProblem(model, reference, normal_gains, intact, tuple(fixed.items()), free,
                                 ProsthesisCostWeights()).prosthesis_parameters(
