@@ -131,7 +131,8 @@ def test_a_partial_file_must_name_its_base_and_records_what_it_filled(tmp_path):
     assert params.phase_reset is True and params.gains.damping_nm_s_per_rad == (1.0,) * 7
     assert params.gains.stiffness_nm_per_rad == default.gains.stiffness_nm_per_rad
     assert completion == {"extends": str(gains), "filled_from_base": [
-        "controller.gains.stiffness_nm_per_rad", "controller.hat_mode", "controller.hat_pitch_target_rad",
+        "controller.gains.stiffness_nm_per_rad", "controller.gains.damping_nm_s_per_rad", "controller.hat_mode",
+        "controller.hat_pitch_target_rad",
         "controller.swing_extra_rad", "controller.balance_velocity_gain_rad_s_per_m",
         "controller.balance_nominal_speed_m_s", "controller.cycle_s"]}
 
