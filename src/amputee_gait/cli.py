@@ -15,6 +15,7 @@ from . import __version__
 from .argtypes import positive_float, positive_int
 from .errors import AmputeeGaitError, ConfigError
 from .optimisation.commands import add_optimise_parser
+from .output_paths import check_output_folder
 from .visualisation.commands import add_plot_parser, add_replay_parser
 
 
@@ -86,6 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _run_simulate(args) -> int:
     from .runs import format_summary, run_normal_walk
 
+    check_output_folder(args.out)
     summary = run_normal_walk(
         out_dir=args.out, model=args.model, gains=args.gains, reference=args.reference,
         cycles=args.cycles, dt_s=args.dt, show_progress=not args.quiet,
@@ -99,6 +101,7 @@ def _run_reproduce(args) -> int:
     from .comparison import format_comparison
     from .report import reproduce
 
+    check_output_folder(args.out)
     comparison = reproduce(args.out, cycles=args.cycles, from_scratch=args.from_scratch, workers=args.workers,
                            show_progress=not args.quiet)
     print(format_comparison(comparison))
@@ -109,6 +112,7 @@ def _run_reproduce(args) -> int:
 def _run_compare(args) -> int:
     from .comparison import format_comparison, run_comparison
 
+    check_output_folder(args.out)
     comparison = run_comparison(args.out, models=args.model, prostheses=args.prosthesis, cycles=args.cycles,
                                 intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains)
     print(format_comparison(comparison))

@@ -21,6 +21,7 @@ from .controllers.pd_tracking import PDTrackingParameters
 from .errors import ConfigError
 from .events import GaitEvent
 from .parameter_fields import read_parameter_file
+from .run_files import read_trajectory_arrays
 from .simulation import SimulationResult
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
@@ -109,25 +110,17 @@ def save_trajectory(path: Path, result: SimulationResult) -> None:
 
 
 def load_trajectory(path: Path) -> SimulationResult:
-    """Read a trajectory written by :func:`save_trajectory`."""
+    """Read a trajectory written by :func:`save_trajectory`, checked (see :mod:`.run_files`)."""
     path = Path(path)
     if path.is_dir():
         path = path / "trajectory.npz"
-    try:
-        with np.load(path, allow_pickle=False) as f:
-            events = [
-                GaitEvent(float(t), str(s), str(k))
-                for t, s, k in zip(f["event_time_s"], f["event_side"], f["event_kind"])
-            ]
-            return SimulationResult(
-                t=f["t"], q=f["q"], v=f["v"], tau=f["tau"], grf=f["grf"],
-                joint_names=tuple(str(n) for n in f["joint_names"]), events=events,
-                status=str(f["status"]), reason=str(f["reason"]), dt_s=float(f["dt_s"]),
-            )
-    except FileNotFoundError:
-        raise ConfigError(f"no trajectory at {path}; run `amputee-gait simulate --out DIR` first") from None
-    except (KeyError, ValueError, OSError) as exc:
-        raise ConfigError(f"{path} is not a trajectory written by amputee-gait ({exc})") from None
+    f = read_trajectory_arrays(path)
+    events = [GaitEvent(float(t), str(s), str(k)) for t, s, k in zip(f["event_time_s"], f["event_side"], f["event_kind"])]
+    return SimulationResult(
+        t=f["t"], q=f["q"], v=f["v"], tau=f["tau"], grf=f["grf"],
+        joint_names=tuple(str(n) for n in f["joint_names"]), events=events,
+        status=str(f["status"]), reason=str(f["reason"]), dt_s=float(f["dt_s"]),
+    )
 
 
 def load_gains(path: Path | None = None) -> PDTrackingParameters:

@@ -54,6 +54,9 @@ class QuadraticProblem:
             "cost": {"optimum": dict(zip(names, self.optimum)), "delay_s": self.delay_s},
         }
 
+    def input_files(self) -> dict[str, Path]:
+        return {}  # the cost is a formula
+
     def write_outputs(self, out_dir: Path, x: np.ndarray, provenance: dict) -> list[str]:
         return []  # result.json's best_params is all there is
 

@@ -53,6 +53,7 @@ def run_optimise(args) -> int:
 
     from .jobs import load_job
     from .parallel import open_map
+    from .run_folder import check_run_folder
     from .search import run_job
 
     overrides = {"prosthesis": {"knee": args.knee}} if args.kind == "prosthesis" else None
@@ -60,10 +61,14 @@ def run_optimise(args) -> int:
     if job.kind != args.kind:
         raise ConfigError(f"job file {args.job} has kind = {job.kind!r}; `optimise {args.kind}` runs "
                           f"kind = {args.kind!r} jobs")
+    out = args.out or job.output_dir
+    if out is None:
+        raise ConfigError(f"job file {args.job} has no [output] folder: add one or pass --out DIR")
+    # Everything that can be checked is, before a scheduler is contacted or a worker started.
+    check_run_folder(out, job, args.resume)
     package_logger = _log_to_stderr(logging.WARNING if args.quiet else logging.INFO)
     with open_map(args.workers, args.scheduler) as evaluation_map, logging_redirect_tqdm([package_logger]):
-        result = run_job(job, args.out, evaluation_map, resume=args.resume, show_progress=not args.quiet)
-    out = args.out or job.output_dir
+        result = run_job(job, out, evaluation_map, resume=args.resume, show_progress=not args.quiet)
     print(f"best cost {result['best_cost']:.6g} after {result['n_evaluations']} evaluations "
           f"({result['wall_time_s']:.0f} s)")
     print(f"wrote {', '.join(str(out / name) for name in result['files'])}")

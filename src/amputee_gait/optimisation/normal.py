@@ -36,6 +36,7 @@ from ..reference import GaitReference, load_reference
 from ..simulation import SimulationOptions
 from ..walk import simulate_walk, walk_options
 from .gain_parameters import GainParameterisation, parse_gain_parameters
+from .job_inputs import model_file, reference_file
 from .problem import Evaluation, FreeParameter
 from .toml_tables import Table
 from .walk_cost import WalkCostWeights, parse_walk_cost, walk_cost
@@ -95,6 +96,9 @@ class NormalGaitProblem:
             "cost": self.weights.to_dict(),
             "simulation": {"cycles": self.cycles, "dt_s": self.dt_s},
         }
+
+    def input_files(self) -> dict[str, Path]:
+        return {"model": model_file(self.model), "reference": reference_file(self.reference)}
 
     def write_outputs(self, out_dir: Path, x: np.ndarray, provenance: dict) -> list[str]:
         save_gains(Path(out_dir) / "gains.json", self.parameterisation.controller_parameters(x), provenance)

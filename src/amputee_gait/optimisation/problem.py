@@ -61,6 +61,9 @@ class Problem(Protocol):
     def to_dict(self) -> dict:
         """The kind's job sections as parsed, defaults filled in (recorded and hashed)."""
 
+    def input_files(self) -> dict[str, Path]:
+        """Every file the cost reads, by what it is (``model``, ``reference``...): their contents are hashed."""
+
     def write_outputs(self, out_dir: Path, x: np.ndarray, provenance: dict) -> list[str]:
         """Write the kind's own result files for the best ``x``; return their names."""
 

@@ -40,7 +40,7 @@ from ..controllers.amputee import INTACT_MODES
 from ..controllers.parameter_declarations import PROSTHESIS_FIELDS
 from ..controllers.prosthesis import ProsthesisParameters
 from ..errors import AmputeeGaitError, ConfigError
-from ..io import DEFAULT_GAINS, load_gains, write_json
+from ..io import DEFAULT_GAINS, load_gains, load_gains_file, write_json
 from ..model import GaitModel, shipped_models
 from ..parameter_fields import by_name
 from ..prosthesis_urdf import load_prosthetic_model
@@ -48,6 +48,7 @@ from ..prosthesis_walk import simulate_prosthesis
 from ..reference import SHIPPED as SHIPPED_REFERENCES
 from ..reference import GaitReference, load_reference
 from ..simulation import SimulationOptions
+from .job_inputs import model_file, reference_file
 from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
 from .toml_tables import Table
 from .walk_cost import fall_penalty
@@ -154,6 +155,14 @@ class ProsthesisDesignProblem:
                      "fall_penalty_deg": self.weights.fall_penalty_deg},
             "simulation": {"cycles": self.cycles, "dt_s": self.dt_s},
         }
+
+    def input_files(self) -> dict[str, Path]:
+        files = {"model": model_file(self.model), "reference": reference_file(self.reference),
+                 "normal gains": self.normal_gains_path}
+        base = load_gains_file(self.normal_gains_path)[1].get("extends")
+        if base:  # a partial gains file: the one it completes is read too
+            files["normal gains base"] = Path(base)
+        return files
 
     def write_outputs(self, out_dir: Path, x: np.ndarray, provenance: dict) -> list[str]:
         document = {

@@ -1,10 +1,13 @@
 """The output folder of a job: refuse to overwrite, record the job, check it on resume.
 
 ``OUT/job.json`` (written atomically before the first evaluation) records the
-parsed job, its hash and the versions of the package and its numerical
-dependencies. ``--resume`` continues only the same job on the same versions:
-anything else could answer the optimiser from a log of a different cost and
-silently produce a result that no uninterrupted run would give.
+parsed job, its hash, the content hash of every file the job reads (model,
+reference, gains: :mod:`.job_inputs`), the hash of the package's source and the
+versions of its numerical dependencies. ``--resume`` continues only the same
+job on the same inputs, code and versions: anything else could answer the
+optimiser from a log of a different cost and silently produce a result that no
+uninterrupted run would give. The job's hash is taken over the parsed job, so
+a comment edited in the job file does not stop a resume.
 """
 
 from __future__ import annotations
@@ -14,7 +17,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ConfigError
+from ..output_paths import check_output_folder
 from ..io import read_json, write_json
+from .job_inputs import changed_inputs, input_record, source_sha256
 from .jobs import Job
 
 JOB_RECORD = "job.json"
@@ -64,14 +69,14 @@ class RunFolder:
         return self.path / RESULT
 
 
-def prepare_run_folder(out_dir: Path, job: Job, resume: bool) -> RunFolder:
-    """Make ``out_dir`` ready for ``job``: a fresh run, or (``resume``) a continuation.
+def check_run_folder(out_dir: Path, job: Job, resume: bool) -> bool:
+    """Check, writing nothing, that ``out_dir`` can take ``job``; return whether it is a resume.
 
     ``resume`` on a missing or empty folder starts the job afresh, so a batch
     system can requeue the same ``--resume`` command whether or not the job had started.
     """
     out_dir = Path(out_dir)
-    versions = dependency_versions()
+    check_output_folder(out_dir)
     # A temporary file of an atomic write cut short by a kill is not a run's file.
     existing = sorted(
         p.name for p in (out_dir.iterdir() if out_dir.is_dir() else ())
@@ -82,30 +87,50 @@ def prepare_run_folder(out_dir: Path, job: Job, resume: bool) -> RunFolder:
             f"output folder {out_dir} is not empty ({', '.join(existing[:4])}{', ...' if len(existing) > 4 else ''}): "
             "pass --resume to continue the job recorded there, or choose another --out"
         )
-    if existing:
-        record_path = out_dir / JOB_RECORD
-        if not record_path.is_file():
-            raise ConfigError(f"cannot resume in {out_dir}: it has no {JOB_RECORD}, so it holds no job; "
-                              "choose another --out")
-        record = read_json(record_path, "job record")
-        if record.get("job_sha256") != job.sha256:
-            raise ConfigError(
-                f"cannot resume in {out_dir}: the job in {job.source or 'this job'} differs from the one recorded in "
-                f"{record_path} (hash {str(record.get('job_sha256'))[:12]}... vs {job.sha256[:12]}...); resume with "
-                "the same job file, or start the changed job with another --out"
-            )
-        if record.get("versions") != versions:
-            raise ConfigError(
-                f"cannot resume in {out_dir}: it was started with {record.get('versions')}, this is {versions}; "
-                "logged costs may not match this version: resume with the versions it was started with, "
-                "or start again with another --out"
-            )
+    if not existing:
+        return False
+    record_path = out_dir / JOB_RECORD
+    if not record_path.is_file():
+        raise ConfigError(f"cannot resume in {out_dir}: it has no {JOB_RECORD}, so it holds no job; "
+                          "choose another --out")
+    record = read_json(record_path, "job record")
+    if record.get("job_sha256") != job.sha256:
+        raise ConfigError(
+            f"cannot resume in {out_dir}: the job in {job.source or 'this job'} differs from the one recorded in "
+            f"{record_path} (hash {str(record.get('job_sha256'))[:12]}... vs {job.sha256[:12]}...); resume with "
+            "the same job file, or start the changed job with another --out"
+        )
+    changes = changed_inputs(record.get("inputs"), input_record(job.problem.input_files()))
+    if record.get("source_sha256") != source_sha256():
+        changes.append("the amputee_gait source code changed (its .py files hash differently)")
+    if changes:
+        raise ConfigError(
+            f"cannot resume in {out_dir}: since the job started, {'; '.join(changes)}; its logged costs were computed "
+            "with the old one(s): restore them to resume, or start again with another --out"
+        )
+    versions = dependency_versions()
+    if record.get("versions") != versions:
+        raise ConfigError(
+            f"cannot resume in {out_dir}: it was started with {record.get('versions')}, this is {versions}; "
+            "logged costs may not match this version: resume with the versions it was started with, "
+            "or start again with another --out"
+        )
+    return True
+
+
+def prepare_run_folder(out_dir: Path, job: Job, resume: bool) -> RunFolder:
+    """Make ``out_dir`` ready for ``job``: a fresh run, or (``resume``) a continuation (see :func:`check_run_folder`)."""
+    out_dir = Path(out_dir)
+    versions = dependency_versions()
+    if check_run_folder(out_dir, job, resume):
         return RunFolder(out_dir, resumed=True, versions=versions)
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / JOB_RECORD, {
         "job": job.to_dict(),
         "job_sha256": job.sha256,
         "job_file": str(job.source) if job.source else None,
+        "inputs": input_record(job.problem.input_files()),
+        "source_sha256": source_sha256(),
         "versions": versions,
     })
     return RunFolder(out_dir, resumed=False, versions=versions)

@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 from ..errors import ConfigError
+from ..output_paths import check_output_file, check_output_folder
 from .replay_options import STYLES, ReplayOptions
 
 FIGURE_FORMATS = ("png", "svg", "pdf")
@@ -73,6 +74,8 @@ def _load_runs(args) -> list:
 
 def run_replay(args) -> int:
     """Handler of ``replay``: write the HTML file, or serve the live viewer until Ctrl-C."""
+    if args.html is not None:
+        check_output_file(args.html, "--html")
     runs = _load_runs(args)
     options = ReplayOptions(style=args.style, grf=args.grf)
     if args.html is not None:
@@ -104,6 +107,7 @@ def run_plot(args) -> int:
     from .figures import write_run_figures
     from .run_data import load_run
 
+    check_output_folder(args.out if args.out is not None else Path(args.run) / "figures")
     run = load_run(args.run, model=args.model)
     reference = load_reference(args.reference) if args.reference is not None else None
     written = write_run_figures(run, args.out, reference, args.optimisation, args.formats)

@@ -9,6 +9,7 @@ from pathlib import Path
 from ..errors import ConfigError, ModelError
 from ..io import load_trajectory, read_json
 from ..model import GaitModel, load_model, shipped_models
+from ..run_files import check_summary
 from ..simulation import SimulationResult
 
 DEFAULT_MODEL = "normal"
@@ -99,7 +100,7 @@ def load_run(run_dir: str | Path, label: str | None = None, model: str | Path | 
         raise ConfigError(f"run folder {directory} does not exist; run `amputee-gait simulate --out {directory}`")
     result = load_trajectory(directory)
     summary_path = directory / "summary.json"
-    summary = read_json(summary_path, "run summary") if summary_path.is_file() else {}
+    summary = check_summary(read_json(summary_path, "run summary"), summary_path) if summary_path.is_file() else {}
     gait_model = _model_for(directory, summary, model)
     missing = sorted(set(gait_model.joint_names) - set(result.joint_names))
     if missing:
