@@ -10,8 +10,13 @@ from __future__ import annotations
 import copy
 import json
 import math
+import shutil
+import struct
+import textwrap
+import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from amputee_gait.cli import main
@@ -19,6 +24,22 @@ from amputee_gait.io import DEFAULT_GAINS, load_gains_file
 from amputee_gait.prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
 
 GAINS = json.loads(DEFAULT_GAINS.read_text())
+# A normal-gait job of one walk per evaluation; the tests below never run an evaluation.
+NORMAL_JOB = textwrap.dedent("""\
+    kind = "normal"
+    seed = 1
+    [model]
+    name = "{model}"
+    [parameters.free]
+    k_knee = { low = 2000.0, high = 6000.0 }
+    [simulation]
+    cycles = 2
+    [optimiser.differential_evolution]
+    popsize = 1
+    maxiter = 0
+    [optimiser.local]
+    maxfev = 0
+    """).replace("{model}", "normal")
 PROSTHESIS = json.loads(SHIPPED_PROSTHESES["hydraulic"].read_text())
 
 
@@ -166,3 +187,196 @@ def test_the_parameter_documentation_is_generated_from_the_declaration():
     spec.loader.exec_module(module)
     assert module.DEFAULT_OUT.read_text(encoding="utf-8") == module.parameter_docs(), (
         "docs/parameter_files.md is stale: run python tools/generate_parameter_docs.py")
+
+
+# --- damaged run folders: replay and plot --------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def walk_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("walk")
+    assert main(["simulate", "--out", str(out), "--cycles", "1", "--quiet"]) == 0
+    return out
+
+
+def _arrays(run: Path) -> dict:
+    with np.load(run / "trajectory.npz", allow_pickle=False) as f:
+        return {name: f[name] for name in f.files}
+
+
+def _truncate(run: Path) -> None:
+    data = (run / "trajectory.npz").read_bytes()
+    (run / "trajectory.npz").write_bytes(data[: len(data) // 2])
+
+
+def _damage_member(run: Path) -> None:
+    """Overwrite bytes inside the compressed data of member q.npy (the zip's directory stays intact)."""
+    path = run / "trajectory.npz"
+    data = bytearray(path.read_bytes())
+    info = zipfile.ZipFile(path).getinfo("q.npy")
+    name_length, extra_length = struct.unpack("<HH", data[info.header_offset + 26: info.header_offset + 30])
+    start = info.header_offset + 30 + name_length + extra_length + info.compress_size // 3
+    data[start: start + 64] = b"\xff" * 64
+    path.write_bytes(bytes(data))
+
+
+def _rewrite(run: Path, **changes) -> None:
+    arrays = {**_arrays(run), **changes}
+    arrays = {k: v for k, v in arrays.items() if v is not None}
+    np.savez_compressed(run / "trajectory.npz", **arrays)
+
+
+def _summary(run: Path, **changes) -> None:
+    summary = json.loads((run / "summary.json").read_text())
+    (run / "summary.json").write_text(json.dumps({**summary, **changes}))
+
+
+RUN_DAMAGE = {
+    "truncated zip": (_truncate, "trajectory.npz is damaged"),
+    "damaged compressed member": (_damage_member, "trajectory.npz is damaged"),
+    "q with 8 columns": (lambda run: _rewrite(run, q=_arrays(run)["q"][:, :8]),
+                         "array q has shape"),
+    "grf without its foot axis": (lambda run: _rewrite(run, grf=_arrays(run)["grf"][:, 0, :]), "array grf"),
+    "tau one sample short": (lambda run: _rewrite(run, tau=_arrays(run)["tau"][:-1]), "array tau"),
+    "t as text": (lambda run: _rewrite(run, t=_arrays(run)["t"].astype(str)), "array t holds"),
+    "no grf": (lambda run: _rewrite(run, grf=None), "no array grf"),
+    "an object array (pickle)": (lambda run: _rewrite(run, event_kind=np.array([{"x": 1}], dtype=object)),
+                                 "not a trajectory written by amputee-gait"),
+    "t not increasing": (lambda run: _rewrite(run, t=_arrays(run)["t"][::-1].copy()), "array t must hold"),
+    "summary model a number": (lambda run: _summary(run, model=3), "summary.json: model = 3: expected a string"),
+    "summary cycles as text": (lambda run: _summary(run, cycles_completed="3"), "summary.json: cycles_completed"),
+    "summary fell as 1": (lambda run: _summary(run, fell=1), "summary.json: fell = 1: expected true or false"),
+    "summary not JSON": (lambda run: (run / "summary.json").write_text("{"), "summary.json is not valid JSON"),
+}
+
+
+@pytest.mark.parametrize("command", ["replay", "plot"])
+@pytest.mark.parametrize("damage", list(RUN_DAMAGE))
+def test_a_damaged_run_folder_is_refused_in_one_line(walk_dir, tmp_path, capsys, command, damage):
+    run = tmp_path / "run"
+    shutil.copytree(walk_dir, run)
+    damage_fn, message = RUN_DAMAGE[damage]
+    damage_fn(run)
+    out = tmp_path / "out"
+    argv = ["replay", str(run), "--html", str(out / "replay.html")] if command == "replay" else \
+        ["plot", str(run), "--out", str(out)]
+    refused(argv, capsys, str(run), message)
+    assert not out.exists()
+
+
+# --- output paths, checked before any work -------------------------------------------------------------------
+
+@pytest.fixture()
+def a_file(tmp_path) -> Path:
+    path = tmp_path / "notes.txt"
+    path.write_text("mine\n")
+    return path
+
+
+OUT_CASES = {
+    "simulate --out a file": (["simulate", "--quiet", "--out", "{file}"], "--out {file} is a file"),
+    "simulate --out under a file": (["simulate", "--quiet", "--out", "{file}/run"], "{file} is a file"),
+    "compare --out a file": (["compare", "--quiet", "--out", "{file}"], "--out {file} is a file"),
+    "reproduce --out under a file": (["reproduce", "--quiet", "--out", "{file}/x/y"], "{file} is a file"),
+    "plot --out a file": (["plot", "{walk}", "--out", "{file}"], "--out {file} is a file"),
+    "replay --html a folder": (["replay", "{walk}", "--html", "{dir}"], "--html {dir} is a folder"),
+    "replay --html under a file": (["replay", "{walk}", "--html", "{file}/r.html"], "{file} is a file"),
+    "optimise --out a file": (["optimise", "normal", "--job", "{job}", "--quiet", "--out", "{file}"],
+                              "--out {file} is a file"),
+}
+
+
+@pytest.mark.parametrize("case", list(OUT_CASES))
+def test_a_bad_output_path_is_refused_before_the_work_starts(walk_dir, tmp_path, a_file, capsys, case):
+    job = tmp_path / "job.toml"
+    job.write_text(NORMAL_JOB)
+    fill = {"file": str(a_file), "walk": str(walk_dir), "dir": str(tmp_path), "job": str(job)}
+    argv, message = OUT_CASES[case]
+    # The message is the up-front check's: before it, these failed only when the first file was written.
+    refused([a.format(**fill) for a in argv], capsys, message.format(**fill))
+    assert a_file.read_text() == "mine\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["job.toml", "notes.txt"]
+
+
+# --- resume sees every input -----------------------------------------------------------------------------------
+
+PROSTHESIS_JOB = textwrap.dedent("""\
+    # a prosthesis design job reading its own copy of the model and of the normal gains
+    kind = "prosthesis"
+    seed = 1
+    [model]
+    name = "transfemoral.urdf"
+    normal_gains = "gains.json"
+    [prosthesis]
+    knee = "hydraulic"
+    [parameters.free]
+    log10_knee_stance = { low = 4.0, high = 6.0 }
+    [optimiser.differential_evolution]
+    popsize = 1
+    maxiter = 0
+    [optimiser.local]
+    maxfev = 0
+    """)
+
+
+@pytest.fixture()
+def started_job(tmp_path):
+    """A prosthesis job whose output folder holds its job record, as after a kill -9 at the first evaluation."""
+    from amputee_gait.model import shipped_models
+    from amputee_gait.optimisation.jobs import load_job
+    from amputee_gait.optimisation.run_folder import prepare_run_folder
+
+    shutil.copyfile(shipped_models()["transfemoral"], tmp_path / "transfemoral.urdf")
+    shutil.copyfile(DEFAULT_GAINS, tmp_path / "gains.json")
+    job = tmp_path / "job.toml"
+    job.write_text(PROSTHESIS_JOB)
+    out = tmp_path / "out"
+    prepare_run_folder(out, load_job(job, {"prosthesis": {"knee": "hydraulic"}}), resume=False)
+    (out / "evaluations.jsonl").write_text("")
+    return job, out
+
+
+def _resume(job: Path, out: Path) -> list[str]:
+    return ["optimise", "prosthesis", "--knee", "hydraulic", "--job", str(job), "--out", str(out), "--resume",
+            "--quiet"]
+
+
+def _edit_gains(path: Path) -> None:
+    document = json.loads(path.read_text())
+    document["controller"]["hat_pitch_target_rad"] = 0.01
+    path.write_text(json.dumps(document))
+
+
+RESUME_CHANGES = {
+    "model": (lambda d: (d / "transfemoral.urdf").write_text(
+        (d / "transfemoral.urdf").read_text().replace('<mass value="', '<mass value="1', 1)),
+        "the model file {d}/transfemoral.urdf changed"),
+    "normal gains": (lambda d: _edit_gains(d / "gains.json"), "the normal gains file {d}/gains.json changed"),
+    "source": (lambda d: _summary_record(d / "out" / "job.json", source_sha256="0" * 64),
+               "the amputee_gait source code changed"),
+    "job": (lambda d: (d / "job.toml").write_text(PROSTHESIS_JOB.replace("seed = 1", "seed = 2")),
+            "differs from the one recorded"),
+}
+
+
+def _summary_record(path: Path, **changes) -> None:
+    # job.json as another version of the package's source would have written it
+    path.write_text(json.dumps({**json.loads(path.read_text()), **changes}))
+
+
+@pytest.mark.parametrize("change", list(RESUME_CHANGES))
+def test_a_resume_with_a_changed_input_is_refused_naming_it(started_job, capsys, change):
+    job, out = started_job
+    edit, message = RESUME_CHANGES[change]
+    edit(job.parent)
+    before = sorted(p.name for p in out.iterdir())
+    refused(_resume(job, out), capsys, f"cannot resume in {out}", message.format(d=job.parent))
+    assert sorted(p.name for p in out.iterdir()) == before and (out / "evaluations.jsonl").read_text() == ""
+
+
+def test_a_comment_only_change_of_the_job_file_still_resumes(started_job):
+    from amputee_gait.optimisation.jobs import load_job
+    from amputee_gait.optimisation.run_folder import check_run_folder
+
+    job, out = started_job
+    job.write_text("# re-read on Tuesday\n" + PROSTHESIS_JOB.replace("seed = 1", "seed = 1   # DE's seed"))
+    assert check_run_folder(out, load_job(job, {"prosthesis": {"knee": "hydraulic"}}), resume=True) is True
