@@ -87,18 +87,25 @@ def run_replay(args) -> int:
               f"{path.name}#t=1.5 opens it paused at 1.5 s)")
         return 0
     from .live_viewer import serve_replay
+    from .process_lifetime import StopSignal, stopped_by_any_signal
 
-    viewer = serve_replay(runs, options)
     try:
-        print(f"Meshcat replay of {len(runs)} run(s) at {viewer.url} (127.0.0.1 only); Ctrl-C to stop", flush=True)
-        while viewer.process.poll() is None:
-            time.sleep(0.2)
-        print(f"error: the Meshcat server stopped (exit code {viewer.process.returncode})", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:  # the way to stop a live replay: not an error
+        with stopped_by_any_signal():
+            viewer = serve_replay(runs, options)
+            try:
+                print(f"Meshcat replay of {len(runs)} run(s) at {viewer.url} (127.0.0.1 only); Ctrl-C to stop",
+                      flush=True)
+                while viewer.process.poll() is None:
+                    time.sleep(0.2)
+                print(f"error: the Meshcat server stopped (exit code {viewer.process.returncode})", file=sys.stderr)
+                return 1
+            finally:
+                viewer.close()
+    except StopSignal as stop:
+        print(f"stopped by {stop}; the Meshcat server is closed", file=sys.stderr)
         return 0
-    finally:
-        viewer.close()
+    except KeyboardInterrupt:  # Ctrl-C, the way to stop a live replay: not an error
+        return 0
 
 
 def run_plot(args) -> int:

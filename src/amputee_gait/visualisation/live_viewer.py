@@ -7,6 +7,7 @@ every command and replays them to each new browser.
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 import sys
@@ -37,7 +38,8 @@ class LiveViewer:
         self._stdout = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115
         self._stderr = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115
         self.process = subprocess.Popen(
-            [sys.executable, "-u", "-m", "amputee_gait.visualisation.loopback_server"],
+            # Our pid: the server stops when this process dies, however it dies (see process_lifetime).
+            [sys.executable, "-u", "-m", "amputee_gait.visualisation.loopback_server", str(os.getpid())],
             stdin=subprocess.DEVNULL, stdout=self._stdout, stderr=self._stderr,
             # Its own session: a Ctrl-C in the terminal reaches this process, which closes the server.
             start_new_session=True,

@@ -7,15 +7,22 @@ inject scene commands into, the viewer. Neither ``meshcat-server`` nor the
 bridge has an option for the web server's address, so the bridge is subclassed
 here with an application whose ``listen`` always binds the loopback address.
 
-Run as ``python -m amputee_gait.visualisation.loopback_server``; like
-``meshcat-server`` it prints ``zmq_url=...`` and ``web_url=...`` and serves
-until it is terminated.
+Run as ``python -m amputee_gait.visualisation.loopback_server [PARENT_PID]``;
+like ``meshcat-server`` it prints ``zmq_url=...`` and ``web_url=...`` and
+serves until it is terminated, or until PARENT_PID (the process that started
+it) dies.
 """
 
 from __future__ import annotations
 
+import os
+import signal
+import sys
+
 import tornado.web
 from meshcat.servers import zmqserver
+
+from .process_lifetime import die_with_parent
 
 LOOPBACK = "127.0.0.1"
 
@@ -47,7 +54,10 @@ class LoopbackBridge(zmqserver.ZMQWebSocketBridge):
         )
 
 
-def main() -> None:
+def main(argv: list[str]) -> None:
+    # SIGTERM's default action ends the process, and the kernel then closes its sockets.
+    if argv and die_with_parent(signal.SIGTERM) and os.getppid() != int(argv[0]):
+        return  # the parent died before the kernel was asked to tell us
     bridge = LoopbackBridge()
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
@@ -55,4 +65,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])
