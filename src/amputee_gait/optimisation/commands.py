@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..argtypes import positive_int
 from ..controllers.parameter_declarations import KNEE_KINDS
-from ..errors import ConfigError
+from ..errors import AmputeeGaitError, ConfigError
 
 # optimise <problem>: the command names the job kind it runs.
 COMMAND_KINDS = {
@@ -52,8 +52,8 @@ def run_optimise(args) -> int:
     from tqdm.contrib.logging import logging_redirect_tqdm
 
     from .jobs import load_job
-    from .parallel import open_map
-    from .run_folder import check_run_folder
+    from .parallel import SchedulerLostError, open_map
+    from .run_folder import LOG, check_run_folder
     from .search import run_job
 
     overrides = {"prosthesis": {"knee": args.knee}} if args.kind == "prosthesis" else None
@@ -67,8 +67,17 @@ def run_optimise(args) -> int:
     # Everything that can be checked is, before a scheduler is contacted or a worker started.
     check_run_folder(out, job, args.resume)
     package_logger = _log_to_stderr(logging.WARNING if args.quiet else logging.INFO)
-    with open_map(args.workers, args.scheduler) as evaluation_map, logging_redirect_tqdm([package_logger]):
-        result = run_job(job, out, evaluation_map, resume=args.resume, show_progress=not args.quiet)
+    try:
+        with open_map(args.workers, args.scheduler) as evaluation_map, logging_redirect_tqdm([package_logger]):
+            result = run_job(job, out, evaluation_map, resume=args.resume, show_progress=not args.quiet)
+    except SchedulerLostError as exc:
+        log = Path(out) / LOG
+        finished = log.read_bytes().count(b"\n") if log.is_file() else 0
+        knee = f" --knee {args.knee}" if args.kind == "prosthesis" else ""
+        raise AmputeeGaitError(
+            f"{exc}: the {finished} finished evaluations are safe in {log}; once a scheduler is up, continue with: "
+            f"amputee-gait optimise {args.kind}{knee} --job {args.job} --out {out} --scheduler ADDRESS --resume"
+        ) from None
     print(f"best cost {result['best_cost']:.6g} after {result['n_evaluations']} evaluations "
           f"({result['wall_time_s']:.0f} s)")
     print(f"wrote {', '.join(str(out / name) for name in result['files'])}")

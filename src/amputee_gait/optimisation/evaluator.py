@@ -15,7 +15,7 @@ from functools import partial
 import numpy as np
 
 from .evaluation_log import EvaluationLog, vector_key
-from .parallel import EvaluationMap
+from .parallel import EvaluationMap, SchedulerLostError
 from .problem import Evaluation, Problem, evaluate_timed
 
 
@@ -95,6 +95,8 @@ class CachedEvaluator:
                     i, evaluation = next(results)
                 except StopIteration:
                     break
+                except SchedulerLostError:
+                    raise  # not the evaluation's fault: the command reports it with how to resume
                 except Exception as exc:
                     raise EvaluationError(f"an evaluation failed: {exc!r}; the finished ones are in {self.log.path}, "
                                           "so --resume continues once the cause is fixed") from exc

@@ -11,6 +11,7 @@ not depend on the back-end or on the order in which evaluations finish.
 
 from __future__ import annotations
 
+import logging
 import multiprocessing
 import os
 from collections.abc import Callable, Iterator
@@ -21,6 +22,14 @@ from ..errors import ConfigError
 
 DASK_INSTALL_HINT = "install it with: pip install 'amputee-gait[dask]'  (or: pip install 'dask[distributed]')"
 DASK_CONNECT_TIMEOUT_S = 30
+
+
+class SchedulerLostError(RuntimeError):
+    """The Dask scheduler went away mid-job (a RuntimeError, like the evaluator's errors: SciPy passes it on).
+
+    The evaluations that finished are already in the durable log, so the job
+    can be resumed once a scheduler is back; the command says how.
+    """
 
 
 class EvaluationMap(Protocol):
@@ -120,7 +129,13 @@ class DaskMap(_Closing):
             self._client = Client(address, timeout=connect_timeout_s)
         except (OSError, TimeoutError, ValueError) as exc:
             raise ConfigError(f"--scheduler {address}: cannot connect to a Dask scheduler there ({exc})") from None
+        self.address = address
         self.description = f"Dask scheduler {address}"
+        # The client logs a lost scheduler as an ERROR with a traceback; this map reports it itself, in one
+        # line (SchedulerLostError), so the client's own report is kept out of the user's terminal.
+        self._client_logger = logging.getLogger("distributed.client")
+        self._client_log_level = self._client_logger.level
+        self._client_logger.setLevel(logging.CRITICAL)
 
     def imap_unordered(self, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
         from distributed import as_completed
@@ -130,12 +145,33 @@ class DaskMap(_Closing):
         index = {future.key: i for i, future in enumerate(futures)}
         try:
             for future in as_completed(futures):
-                yield index[future.key], future.result()
+                try:
+                    result = future.result()
+                except Exception as exc:
+                    if self._lost(exc):
+                        raise SchedulerLostError(
+                            f"the Dask scheduler at {self.address} was lost ({exc.__class__.__name__})") from None
+                    raise
+                yield index[future.key], result
         finally:
-            self._client.cancel([future for future in futures if not future.done()])
+            if not self._lost(None):
+                self._client.cancel([future for future in futures if not future.done()])
+
+    def _lost(self, exc: Exception | None) -> bool:
+        """Whether the connection to the scheduler is gone (rather than an evaluation having failed)."""
+        from distributed.client import FutureCancelledError
+        from distributed.comm.core import CommClosedError
+
+        return isinstance(exc, (FutureCancelledError, CommClosedError)) or self._client.status != "running"
 
     def close(self) -> None:
-        self._client.close()
+        try:
+            # Closing a client whose scheduler is gone would wait for it; there is nothing left to release.
+            self._client.close(timeout=1 if self._lost(None) else None)
+        except (OSError, TimeoutError):
+            pass
+        finally:
+            self._client_logger.setLevel(self._client_log_level)
 
 
 def open_map(workers: int = 1, scheduler: str | None = None) -> SerialMap | ProcessPoolMap | DaskMap:
