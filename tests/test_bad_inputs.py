@@ -48,7 +48,11 @@ def refused(argv: list[str], capsys, *needles: str) -> str:
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err, err
-    assert err.count("\n") == 1 and err.startswith("error: "), err
+    if err.startswith("usage: "):  # argparse's own refusal of a flag: the usage, then one error line
+        err = err.splitlines()[-1] + "\n"
+        assert ": error: " in err, err
+    else:
+        assert err.count("\n") == 1 and err.startswith("error: "), err
     for needle in needles:
         assert needle in err, (needle, err)
     return err
@@ -380,3 +384,71 @@ def test_a_comment_only_change_of_the_job_file_still_resumes(started_job):
     job, out = started_job
     job.write_text("# re-read on Tuesday\n" + PROSTHESIS_JOB.replace("seed = 1", "seed = 1   # DE's seed"))
     assert check_run_folder(out, load_job(job, {"prosthesis": {"knee": "hydraulic"}}), resume=True) is True
+
+
+def test_a_resume_with_a_changed_reference_csv_is_refused(tmp_path, capsys):
+    from amputee_gait.optimisation.jobs import load_job
+    from amputee_gait.optimisation.run_folder import prepare_run_folder
+
+    raw = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "winter1991_natural_cadence_2pct.csv"
+    if not raw.is_file():
+        pytest.skip(f"Winter's raw table is not at {raw}")
+    (tmp_path / "lab.csv").write_text("# cycle_s = 1.1396\n" + raw.read_text())
+    job = tmp_path / "job.toml"
+    job.write_text(NORMAL_JOB.replace('name = "normal"', 'name = "normal"\nreference = "lab.csv"'))
+    out = tmp_path / "out"
+    prepare_run_folder(out, load_job(job), resume=False)
+    # A line appended: the content hash cannot tell a comment from data in a CSV, so any edit is refused.
+    (tmp_path / "lab.csv").write_text((tmp_path / "lab.csv").read_text() + "# checked again\n")
+    refused(["optimise", "normal", "--job", str(job), "--out", str(out), "--resume", "--quiet"], capsys,
+            f"the reference file {tmp_path / 'lab.csv'} changed")
+    assert sorted(p.name for p in out.iterdir()) == ["job.json"]
+
+
+# --- the classes refused before this corpus existed: URDFs, job files, reference CSVs, flags, schedulers -------
+
+def _bad_urdf(tmp_path: Path) -> str:
+    from amputee_gait.model import shipped_models
+
+    path = tmp_path / "heavy.urdf"
+    path.write_text(shipped_models()["normal"].read_text().replace('<mass value="', '<mass value="kg', 1))
+    return str(path)
+
+
+def _bad_csv(tmp_path: Path) -> str:
+    path = tmp_path / "lab.csv"
+    path.write_text("percent_gait_cycle,hip_flexion_deg\n0,20\n50,-10\n")
+    return str(path)
+
+
+def _bad_job(tmp_path: Path) -> str:
+    path = tmp_path / "job.toml"
+    path.write_text(NORMAL_JOB.replace("seed = 1", "seed = 1\nsede = 2"))
+    return str(path)
+
+
+EARLIER_CASES = {
+    "URDF mass with a unit": (lambda d: ["simulate", "--model", _bad_urdf(d)], "heavy.urdf"),
+    "reference CSV without columns": (lambda d: ["simulate", "--reference", _bad_csv(d)], "lab.csv"),
+    "job file with a misspelt key": (lambda d: ["optimise", "normal", "--job", _bad_job(d)], "sede"),
+    "cycles flag zero": (lambda d: ["simulate", "--cycles", "0"], "--cycles"),
+    "unreachable scheduler": (lambda d: ["optimise", "normal", "--job", str(_write_normal_job(d)), "--scheduler",
+                                         "tcp://127.0.0.1:9"], "--scheduler tcp://127.0.0.1:9: cannot connect"),
+}
+
+
+def _write_normal_job(directory: Path) -> Path:
+    path = directory / "job.toml"
+    path.write_text(NORMAL_JOB)
+    return path
+
+
+@pytest.mark.parametrize("case", list(EARLIER_CASES))
+def test_inputs_refused_before_stay_refused(tmp_path, capsys, monkeypatch, case):
+    from amputee_gait.optimisation import parallel
+
+    monkeypatch.setattr(parallel, "DASK_CONNECT_TIMEOUT_S", 1.0)  # nothing listens on the discard port
+    argv, message = EARLIER_CASES[case]
+    out = tmp_path / "out"
+    refused([*argv(tmp_path), "--out", str(out), "--quiet"], capsys, message)
+    assert not out.exists()

@@ -119,14 +119,14 @@ class DaskMap(_Closing):
     simulation holds the GIL, so threads in one worker do not run in parallel.
     """
 
-    def __init__(self, address: str, connect_timeout_s: float = DASK_CONNECT_TIMEOUT_S):
+    def __init__(self, address: str, connect_timeout_s: float | None = None):
         try:
             from distributed import Client
         except ImportError:
             raise ConfigError(f"--scheduler needs Dask's distributed scheduler, which is not installed; "
                               f"{DASK_INSTALL_HINT}") from None
         try:
-            self._client = Client(address, timeout=connect_timeout_s)
+            self._client = Client(address, timeout=connect_timeout_s or DASK_CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError, ValueError) as exc:
             raise ConfigError(f"--scheduler {address}: cannot connect to a Dask scheduler there ({exc})") from None
         self.address = address
