@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from . import __version__
-from .io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
+from .io import DEFAULT_GAINS, load_gains_file, save_trajectory, write_json
 from .metrics import compute_metrics
 from .model import load_model
 from .prosthesis_urdf import load_prosthetic_model
@@ -70,7 +70,7 @@ def run_comparison(
     params = [(path, *load_prosthesis_parameters(path)) for path in files]
 
     normal_model = load_model("normal")
-    normal = load_gains(normal_gains)
+    normal, normal_completion = load_gains_file(normal_gains)
     runs = 1 + len(loaded_models) * len(params)
     with progress_bar(runs, show_progress, "walks", unit="walks") as tick:
         options = walk_options(cycles, normal.cycle_s or reference.cycle_s)
@@ -78,6 +78,7 @@ def run_comparison(
         metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
         normal_entry = {"model": str(normal_model.path), "gains": str(normal_gains or DEFAULT_GAINS),
+                        **({"gains_completion": normal_completion} if normal_completion else {}),
                         **_walk_entry(result, metrics)}
         write_json(out_dir / "normal" / "summary.json", normal_entry)
         done = 1
