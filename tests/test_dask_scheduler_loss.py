@@ -56,10 +56,10 @@ def test_a_lost_scheduler_ends_the_job_in_one_line_saying_how_to_resume(tmp_path
     job.write_text(JOB)
     out = tmp_path / "out"
     with open(tmp_path / "cluster.log", "w") as cluster_log:
-        scheduler = _start([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", address.rsplit(":", 1)[1],
-                            "--no-dashboard"], cluster_log)
-        worker = _start([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
-                        cluster_log)
+        scheduler = _start([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                            "--port", address.rsplit(":", 1)[1], "--no-dashboard"], cluster_log)
+        worker = _start([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                         "--nworkers", "1", "--no-dashboard"], cluster_log)
         command = None
         try:
             command = subprocess.Popen(

@@ -14,7 +14,6 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 
 import pytest
 
@@ -33,9 +32,9 @@ def walk_dir(tmp_path_factory):
     return out
 
 
-def _ignore_sigint() -> None:
-    # What a non-interactive shell does to a background job (`amputee-gait replay RUN &`).
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+# What a non-interactive shell does to a background job (`amputee-gait replay RUN &`): SIGINT ignored, then exec.
+IGNORING_SIGINT = [sys.executable, "-c", ("import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+                                          "os.execv(sys.argv[1], sys.argv[1:])")]
 
 
 # Starts the replay as its child, prints the child's pid, then waits to be killed.
@@ -60,9 +59,9 @@ def test_the_server_stops_with_the_command(walk_dir, ending):
         pid = int(re.search(r"pid=(\d+)", launcher.stdout.readline()).group(1))
         stdout, stderr_source = launcher.stdout, launcher
     else:
-        launcher = subprocess.Popen(replay, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                    start_new_session=True,  # its own process group, as at a terminal
-                                    preexec_fn=_ignore_sigint if ending == "SIGINT" else None)
+        argv = [*IGNORING_SIGINT, *replay] if ending == "SIGINT" else replay
+        launcher = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                    start_new_session=True)  # its own process group, as at a terminal
         pid, stdout, stderr_source = launcher.pid, launcher.stdout, launcher
     command = psutil.Process(pid)
     started = []
@@ -79,7 +78,7 @@ def test_the_server_stops_with_the_command(walk_dir, ending):
             launcher.wait()
         else:
             command.send_signal(getattr(signal, ending))
-        gone, alive = psutil.wait_procs([command, *started], timeout=30)
+        _, alive = psutil.wait_procs([command, *started], timeout=30)
         assert not alive, f"still running after {ending}: {alive}"
         if ending != "parent dies":
             assert launcher.wait(timeout=5) == 0

@@ -115,7 +115,8 @@ def load_trajectory(path: Path) -> SimulationResult:
     if path.is_dir():
         path = path / "trajectory.npz"
     f = read_trajectory_arrays(path)
-    events = [GaitEvent(float(t), str(s), str(k)) for t, s, k in zip(f["event_time_s"], f["event_side"], f["event_kind"])]
+    events = [GaitEvent(float(t), str(s), str(k))
+              for t, s, k in zip(f["event_time_s"], f["event_side"], f["event_kind"])]
     return SimulationResult(
         t=f["t"], q=f["q"], v=f["v"], tau=f["tau"], grf=f["grf"],
         joint_names=tuple(str(n) for n in f["joint_names"]), events=events,

@@ -111,9 +111,9 @@ class Field:
             if isinstance(value, dict):
                 return value
         elif self.length is not None:
-            if isinstance(value, (list, tuple)) and len(value) == self.length and all(map(_is_number, value)):
-                if all(self.in_range(x) for x in value):
-                    return tuple(float(x) for x in value)
+            if (isinstance(value, (list, tuple)) and len(value) == self.length and all(map(_is_number, value))
+                    and all(self.in_range(x) for x in value)):
+                return tuple(float(x) for x in value)
         elif _is_number(value) and self.in_range(value):
             return float(value)
         raise ConfigError(f"{where} = {_shown(value)}: expected {self.accepted()}")
@@ -221,7 +221,8 @@ def read_parameter_file(
     document = read(path)
     unknown = [key for key in document if key not in (section, EXTENDS, *other_keys)]
     if unknown:
-        raise ConfigError(f"{source}: {unknown[0]}: unknown top-level key (known: {', '.join((section, EXTENDS, *other_keys))})")
+        known = ", ".join((section, EXTENDS, *other_keys))
+        raise ConfigError(f"{source}: {unknown[0]}: unknown top-level key (known: {known})")
     if section not in document:
         raise ConfigError(f"{source}: {section} is missing: expected an object with keys "
                           + ", ".join(f.name for f in fields))

@@ -19,9 +19,9 @@ from .controllers.pd_tracking import PDTrackingParameters
 from .controllers.prosthesis import ProsthesisParameters
 from .errors import ConfigError
 from .io import DATA_DIR, load_gains, read_json
-from .parameter_fields import read_parameter_file
 from .metrics import GaitMetrics, compute_metrics
 from .model import GaitModel, load_model
+from .parameter_fields import read_parameter_file
 from .reference import GaitReference
 from .simulation import SimulationResult
 from .walk import simulate_walk, simulate_with_controller, walk_options

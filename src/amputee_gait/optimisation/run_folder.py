@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ConfigError
-from ..output_paths import check_output_folder
 from ..io import read_json, write_json
+from ..output_paths import check_output_folder
 from .job_inputs import changed_inputs, input_record, source_sha256
 from .jobs import Job
 
@@ -119,7 +119,7 @@ def check_run_folder(out_dir: Path, job: Job, resume: bool) -> bool:
 
 
 def prepare_run_folder(out_dir: Path, job: Job, resume: bool) -> RunFolder:
-    """Make ``out_dir`` ready for ``job``: a fresh run, or (``resume``) a continuation (see :func:`check_run_folder`)."""
+    """Make ``out_dir`` ready for ``job``: a fresh run, or (``resume``) a continuation (:func:`check_run_folder`)."""
     out_dir = Path(out_dir)
     versions = dependency_versions()
     if check_run_folder(out_dir, job, resume):
