@@ -250,11 +250,19 @@ RUN_DAMAGE = {
     "summary cycles as text": (lambda run: _summary(run, cycles_completed="3"), "summary.json: cycles_completed"),
     "summary fell as 1": (lambda run: _summary(run, fell=1), "summary.json: fell = 1: expected true or false"),
     "summary not JSON": (lambda run: (run / "summary.json").write_text("{"), "summary.json is not valid JSON"),
+    # plot also draws the convergence of an optimisation whose files sit in the run folder
+    "result.json history a number": (lambda run: (run / "result.json").write_text('{"history": 3}'),
+                                     "result.json: history = 3: expected a list"),
+    "evaluations.jsonl binary": (lambda run: (run / "evaluations.jsonl").write_bytes(b"\xff\xfe\x00"),
+                                 "evaluations.jsonl is not a text evaluation log"),
 }
 
 
-@pytest.mark.parametrize("command", ["replay", "plot"])
-@pytest.mark.parametrize("damage", list(RUN_DAMAGE))
+PLOT_ONLY = ("result.json history a number", "evaluations.jsonl binary")  # replay reads no optimisation files
+
+
+@pytest.mark.parametrize(("command", "damage"), [(c, d) for d in RUN_DAMAGE for c in ("replay", "plot")
+                                                 if c == "plot" or d not in PLOT_ONLY])
 def test_a_damaged_run_folder_is_refused_in_one_line(walk_dir, tmp_path, capsys, command, damage):
     run = tmp_path / "run"
     shutil.copytree(walk_dir, run)

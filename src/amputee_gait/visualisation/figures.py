@@ -233,9 +233,16 @@ def convergence_figure(optimisation_dir: str | Path) -> Figure | None:
     """
     folder = Path(optimisation_dir)
     result_path, log_path = folder / "result.json", folder / "evaluations.jsonl"
-    history = _history_costs(read_json(result_path, "optimisation result").get("history", [])) \
-        if result_path.is_file() else []
-    evaluations = _evaluation_costs(log_path) if log_path.is_file() else np.array([])
+    history = []
+    if result_path.is_file():
+        recorded = read_json(result_path, "optimisation result").get("history", [])
+        if not isinstance(recorded, list):
+            raise ConfigError(f"{result_path}: history = {recorded!r}: expected a list (one entry per generation)")
+        history = _history_costs(recorded)
+    try:
+        evaluations = _evaluation_costs(log_path) if log_path.is_file() else np.array([])
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{log_path} is not a text evaluation log ({exc})") from None
     if not history and not evaluations.size:
         return None
     # A shipped result manifest comes without its (large) evaluation log: then one panel.
