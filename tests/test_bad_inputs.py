@@ -176,6 +176,15 @@ def test_the_shipped_files_are_complete(tmp_path):
         assert loader(path)[1] == {}, path
 
 
+def test_a_parameter_missing_from_the_declaration_cannot_go_unchecked():
+    from amputee_gait.controllers.parameter_declarations import GAINS_FIELDS
+    from amputee_gait.parameter_fields import check_values
+
+    with pytest.raises(TypeError, match="declare every parameter"):
+        check_values({"stiffness_nm_per_rad": (1.0,) * 7, "damping_nm_s_per_rad": (1.0,) * 7, "new_gain": 1.0},
+                     GAINS_FIELDS, "gains")
+
+
 def test_the_knee_kinds_declared_are_the_kernels(tmp_path):
     from amputee_gait.controllers import knee, parameter_declarations
 

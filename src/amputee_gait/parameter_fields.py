@@ -168,7 +168,15 @@ def parse_table(data, fields: tuple[Field, ...], source: str, prefix: str) -> di
 
 
 def check_values(values: dict, fields: tuple[Field, ...], source: str) -> None:
-    """Check already-built values (e.g. a dataclass's attributes) against ``fields``; tables are skipped."""
+    """Check already-built values (e.g. a dataclass's attributes) against ``fields``; tables are skipped.
+
+    The values must have exactly the declared names: a parameter added to a
+    dataclass but not to its declaration fails here, on first use, instead of
+    going unchecked.
+    """
+    if set(values) != {f.name for f in fields}:
+        raise TypeError(f"{source}: the values {sorted(values)} do not match their declaration "
+                        f"{[f.name for f in fields]}: declare every parameter in parameter_declarations.py")
     for f in fields:
         if f.kind != "table":
             f.check(values[f.name], f"{source}: {f.name}")
