@@ -469,3 +469,15 @@ def test_inputs_refused_before_stay_refused(tmp_path, capsys, monkeypatch, case)
     out = tmp_path / "out"
     refused([*argv(tmp_path), "--out", str(out), "--quiet"], capsys, message)
     assert not out.exists()
+
+
+def test_a_walk_from_a_partial_gains_file_records_what_was_filled_in(tmp_path):
+    gains = tmp_path / "resync.json"
+    gains.write_text(json.dumps({"extends": "default", "controller": {"phase_reset": True}}))
+    out = tmp_path / "out"
+    assert main(["simulate", "--gains", str(gains), "--out", str(out), "--cycles", "1", "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["controller"]["phase_reset"] is True
+    assert summary["gains_completion"]["extends"] == str(DEFAULT_GAINS)
+    assert "controller.gains.stiffness_nm_per_rad" in summary["gains_completion"]["filled_from_base"]
+    assert "controller.phase_reset" not in summary["gains_completion"]["filled_from_base"]
