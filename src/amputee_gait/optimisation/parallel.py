@@ -166,8 +166,10 @@ class DaskMap(_Closing):
 
     def close(self) -> None:
         try:
-            # Closing a client whose scheduler is gone would wait for it; there is nothing left to release.
-            self._client.close(timeout=1 if self._lost(None) else None)
+            if self._lost(None):  # closing would wait for the scheduler that is gone: nothing is left to release
+                self._client.close(timeout=1)
+            else:
+                self._client.close()
         except (OSError, TimeoutError):
             pass
         finally:
