@@ -1,0 +1,116 @@
+"""Each foot's ground reaction as a force plate reports it: force, centre of pressure, free moment.
+
+The five contact points of a foot carry normal forces F_N,i (eq. 1-2) at world
+points r_i (slightly below the ground, by their penetration) and friction
+forces F_H,i along x. A force plate whose surface is the ground z = 0 sees
+their resultant; the centre of pressure P is the point of that surface about
+which the resultant has no horizontal moment::
+
+    P_x = (sum x_i F_N,i - sum z_i F_H,i) / sum F_N,i,    P_y = sum y_i F_N,i / sum F_N,i,
+
+and what remains is the free moment about the vertical,
+``T_z = -sum (y_i - P_y) F_H,i`` (zero when the points lie on one sagittal line).
+
+A trajectory records each foot's total force, not the per-point split, so the
+normal forces are recomputed from the recorded (q, v) with the simulation's own
+contact kernel (they depend on the state alone; the sum is checked against the
+recorded vertical force by the tests) and the recorded friction force is shared
+among the points in proportion to F_N,i: exact while the foot slides (Coulomb,
+one mu), and while it sticks the error in P_x is bounded by the penetration
+(millimetres) times F_H / F_N (< 0.8), i.e. well under a millimetre.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..contact import ContactParameters, foot_contact
+from ..model import GaitModel
+from ..simulation import SimulationResult
+from ..urdf_builder import SIDES
+
+# Below this vertical force a foot is off the ground: P is undefined, and is held
+# under the middle of the sole (the force there is zero, so nothing depends on it).
+UNLOADED_N = 1e-6
+
+
+@dataclass(frozen=True)
+class FootLoads:
+    """One foot's ground reaction over a walk, in our axes (x forward, y left, z up).
+
+    Attributes:
+        force_n: (T, 3) force of the ground on the foot, N.
+        cop_m: (T, 3) centre of pressure on the ground (z = 0), m.
+        free_moment_nm: (T,) moment about the vertical through the CoP, N*m.
+    """
+
+    force_n: np.ndarray
+    cop_m: np.ndarray
+    free_moment_nm: np.ndarray
+
+
+def centre_of_pressure(points_m, normal_n, friction_n):
+    """Centre of pressure and free moment of point forces (F_H,i along x, 0, F_N,i) at ``points_m``.
+
+    Args:
+        points_m: (..., n, 3) world positions of the points, m.
+        normal_n: (..., n) normal (vertical) forces, N, >= 0.
+        friction_n: (..., n) friction forces along x, N.
+
+    Returns:
+        (cop_m (..., 3) with z = 0, free_moment_nm (...)); where the total normal
+        force is below ``UNLOADED_N`` the CoP is under the points' mean and the moment 0.
+    """
+    points_m, normal_n, friction_n = (np.asarray(a, float) for a in (points_m, normal_n, friction_n))
+    total = normal_n.sum(axis=-1)
+    loaded = total > UNLOADED_N
+    safe = np.where(loaded, total, 1.0)
+    x, y, z = points_m[..., 0], points_m[..., 1], points_m[..., 2]
+    px = np.where(loaded, ((x * normal_n).sum(-1) - (z * friction_n).sum(-1)) / safe, x.mean(-1))
+    py = np.where(loaded, (y * normal_n).sum(-1) / safe, y.mean(-1))
+    moment = np.where(loaded, -((y - py[..., None]) * friction_n).sum(-1), 0.0)
+    return np.stack([px, py, np.zeros_like(px)], axis=-1), moment
+
+
+def contact_point_states(gait_model: GaitModel, result: SimulationResult,
+                         parameters: ContactParameters | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """World positions (T, 2, 5, 3) and normal forces (T, 2, 5) of every contact point at every sample."""
+    params = (parameters or ContactParameters()).as_array()
+    model, data = gait_model.model, gait_model.model.createData()
+    q = result.q[:, [result.column(n) for n in gait_model.joint_names]]
+    v = result.v[:, [result.column(n) for n in gait_model.joint_names]]
+    n_points = gait_model.contact_points_local.shape[1]
+    positions = np.empty((len(result.t), len(SIDES), n_points, 3))
+    normal = np.empty((len(result.t), len(SIDES), n_points))
+    # Scratch outputs of the kernel: only its per-point state (x, depth, F_N) is used.
+    anchors, f_lin, f_ang, grf, state = np.zeros(n_points), np.zeros(3), np.zeros(3), np.zeros(2), np.zeros((n_points, 3))
+    for k in range(len(result.t)):
+        pin.forwardKinematics(model, data, q[k], v[k])
+        for s, side in enumerate(SIDES):
+            jid = gait_model.foot_joint_ids[side]
+            placement, motion = data.oMi[jid], data.v[jid]
+            local = gait_model.contact_points_local[s]
+            foot_contact(placement.rotation, placement.translation, motion.linear, motion.angular, local,
+                         anchors, params, True, f_lin, f_ang, grf, state)
+            positions[k, s] = placement.translation + local @ placement.rotation.T
+            normal[k, s] = state[:, 2]
+    return positions, normal
+
+
+def foot_loads(gait_model: GaitModel, result: SimulationResult,
+               parameters: ContactParameters | None = None) -> dict[str, FootLoads]:
+    """Force, centre of pressure and free moment under each foot at every recorded sample."""
+    positions, normal = contact_point_states(gait_model, result, parameters)
+    loads = {}
+    for s, side in enumerate(SIDES):
+        total_normal = normal[:, s].sum(axis=1)
+        share = np.divide(normal[:, s], total_normal[:, None], out=np.zeros_like(normal[:, s]),
+                          where=total_normal[:, None] > UNLOADED_N)
+        friction = result.grf[:, s, 0:1] * share
+        cop, moment = centre_of_pressure(positions[:, s], normal[:, s], friction)
+        force = np.column_stack([result.grf[:, s, 0], np.zeros(len(result.t)), result.grf[:, s, 1]])
+        loads[side] = FootLoads(force, cop, moment)
+    return loads
