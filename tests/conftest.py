@@ -18,3 +18,13 @@ def gm():
 def ref():
     """Winter (1991) natural cadence, the default reference."""
     return load_reference()
+
+
+@pytest.fixture(scope="session")
+def short_walk_dir(tmp_path_factory):
+    """A 3-cycle normal walk written by ``simulate`` (for the exporters' tests)."""
+    from amputee_gait.cli import main
+
+    out = tmp_path_factory.mktemp("short_walk")
+    assert main(["simulate", "--out", str(out), "--cycles", "3", "--quiet"]) == 0
+    return out

@@ -1,0 +1,194 @@
+"""OpenSim export, checked by OpenSim itself: the model's mass matrix, the motion and the ground reactions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from amputee_gait.interop.centre_of_pressure import centre_of_pressure, contact_point_states, foot_loads
+from amputee_gait.interop.opensim_export import export_opensim
+from amputee_gait.interop.osim_model import OURS_TO_OPENSIM, osim_model_xml
+from amputee_gait.interop.run_input import load_run
+from amputee_gait.interop.storage_files import read_storage
+from amputee_gait.model import load_model
+
+osim = pytest.importorskip("opensim", reason='OpenSim round trips need pip install ".[opensim]"')
+
+
+def _vec(v) -> np.ndarray:
+    return np.array([v.get(i) for i in range(3)])
+
+
+@pytest.fixture(scope="module")
+def exported(short_walk_dir, tmp_path_factory):
+    run = load_run(short_walk_dir)
+    out = tmp_path_factory.mktemp("opensim")
+    return run, dict(zip(("model", "motion", "grf", "loads"), export_opensim(run, out)))
+
+
+def _opensim_model(tmp_path, urdf):
+    path = tmp_path / "model.osim"
+    path.write_text(osim_model_xml(urdf))
+    model = osim.Model(str(path))
+    return model, model.initSystem()
+
+
+def _mobility_of(model, state) -> dict[str, int]:
+    """Position of each coordinate's speed in OpenSim's u (the multibody order, not the coordinate set's)."""
+    coords = model.getCoordinateSet()
+    names = [coords.get(i).getName() for i in range(coords.getSize())]
+    order = {}
+    for name in names:
+        for other in names:
+            coords.get(other).setSpeedValue(state, 1.0 if other == name else 0.0)
+        u = np.array([state.getU().get(i) for i in range(state.getNU())])
+        assert np.count_nonzero(u) == 1
+        order[name] = int(np.argmax(u))
+    return order
+
+
+@pytest.mark.parametrize("urdf", ["normal", "transfemoral"])
+def test_opensim_mass_matrix_equals_pinocchio(tmp_path, urdf):
+    gait_model = load_model(urdf)
+    model, state = _opensim_model(tmp_path, gait_model.path)
+    order = _mobility_of(model, state)
+    assert sorted(order) == sorted(gait_model.joint_names)
+    perm = [order[name] for name in gait_model.joint_names]
+    coords = model.getCoordinateSet()
+    rng = np.random.default_rng(7)
+    previous = None
+    for _ in range(3):
+        q = rng.uniform(-1.2, 1.2, gait_model.model.nq)
+        for name in gait_model.joint_names:
+            coords.get(name).setValue(state, float(q[gait_model.q_index(name)]), False)
+        model.realizePosition(state)
+        matrix = osim.Matrix()
+        model.getMatterSubsystem().calcM(state, matrix)
+        m_osim = np.array([[matrix.get(i, j) for j in range(matrix.ncol())] for i in range(matrix.nrow())])
+        m_pin = pin.crba(gait_model.model, gait_model.model.createData(), q)
+        m_pin = np.triu(m_pin) + np.triu(m_pin, 1).T
+        np.testing.assert_allclose(m_osim[np.ix_(perm, perm)], m_pin, rtol=0, atol=1e-8)
+        # The poses differ enough that a matrix ignoring q would fail.
+        assert previous is None or np.abs(m_pin - previous).max() > 0.1
+        previous = m_pin
+
+
+def test_opensim_markers_are_the_contact_frames_in_y_up_axes(tmp_path, gm):
+    model, state = _opensim_model(tmp_path, gm.path)
+    q = np.random.default_rng(3).uniform(-0.8, 0.8, gm.model.nq)
+    for name in gm.joint_names:
+        model.getCoordinateSet().get(name).setValue(state, float(q[gm.q_index(name)]), False)
+    model.realizePosition(state)
+    data = gm.model.createData()
+    pin.framesForwardKinematics(gm.model, data, q)
+    for frame in ("right_foot_contact_0", "right_foot_contact_4", "left_foot_contact_4"):
+        ours = data.oMf[gm.frame_id(frame)].translation
+        got = _vec(model.getMarkerSet().get(frame).getLocationInGround(state))
+        np.testing.assert_allclose(got, [ours[0], ours[2], -ours[1]], atol=1e-12)  # x, z up -> y, left y -> -z
+
+
+def test_axis_mapping_is_a_rotation_and_keeps_clinical_signs(tmp_path, gm):
+    assert np.allclose(OURS_TO_OPENSIM @ OURS_TO_OPENSIM.T, np.eye(3)) and np.linalg.det(OURS_TO_OPENSIM) == 1.0
+    np.testing.assert_array_equal(OURS_TO_OPENSIM @ [0, 0, 1], [0, 1, 0])  # our z up is OpenSim's y up
+    model, state = _opensim_model(tmp_path, gm.path)
+    coords = model.getCoordinateSet()
+    shank, foot = model.getBodySet().get("right_shank"), model.getBodySet().get("right_foot")
+    model.realizePosition(state)
+    knee0, toe0 = _vec(shank.getPositionInGround(state)), _vec(model.getMarkerSet().get("right_foot_contact_4")
+                                                              .getLocationInGround(state))
+    coords.get("right_hip").setValue(state, 0.3)  # hip flexion moves the knee forward
+    assert _vec(shank.getPositionInGround(state))[0] > knee0[0] + 0.1
+    coords.get("right_hip").setValue(state, 0.0)
+    coords.get("right_knee").setValue(state, 0.5)  # knee flexion moves the ankle backward
+    assert _vec(foot.getPositionInGround(state))[0] < knee0[0] - 0.1
+    coords.get("right_knee").setValue(state, 0.0)
+    coords.get("right_ankle").setValue(state, 0.3)  # dorsiflexion lifts the toe
+    assert _vec(model.getMarkerSet().get("right_foot_contact_4").getLocationInGround(state))[1] > toe0[1] + 0.03
+
+
+def test_motion_file_opens_in_opensim_with_the_run_in_degrees(exported):
+    run, files = exported
+    table = osim.TimeSeriesTable(str(files["motion"]))
+    assert table.getTableMetaDataAsString("inDegrees") == "yes"
+    labels = list(table.getColumnLabels())
+    assert sorted(labels) == sorted(run.model.joint_names)
+    times = np.array(table.getIndependentColumn())
+    np.testing.assert_allclose(times, run.result.t, rtol=0, atol=1e-12)
+    for name in ("right_knee", "left_hip", "root_pitch"):
+        column = table.getDependentColumn(name).to_numpy()
+        np.testing.assert_allclose(column, np.degrees(run.result.q[:, run.result.column(name)]), atol=1e-9)
+    root_z = table.getDependentColumn("root_z").to_numpy()
+    np.testing.assert_allclose(root_z, run.result.q[:, run.result.column("root_z")], atol=1e-12)  # metres
+    # The model it belongs to names the same coordinates.
+    model = osim.Model(str(files["model"]))
+    model.initSystem()
+    coords = model.getCoordinateSet()
+    assert sorted(coords.get(i).getName() for i in range(coords.getSize())) == sorted(labels)
+
+
+def test_ground_reactions_load_through_external_loads_onto_the_feet(exported):
+    run, files = exported
+    model = osim.Model(str(files["model"]))
+    model.addModelComponent(osim.ExternalLoads(str(files["loads"]), True))
+    model.initSystem()
+    loads = foot_loads(run.model, run.result)
+    k = int(np.argmax(run.result.grf[:, 0, 1]))  # right foot, peak load
+    for side, s in (("right", 0), ("left", 1)):
+        force = osim.ExternalForce.safeDownCast(model.getComponent(f"/componentset/externalloads/{side}_ground_reaction"))
+        assert force.getAppliedToBodyName() == f"{side}_foot"
+        t = float(run.result.t[k])
+        got_force = _vec(force.getForceAtTime(t))
+        np.testing.assert_allclose(got_force, [run.result.grf[k, s, 0], run.result.grf[k, s, 1], 0.0], atol=1e-9)
+        cop = loads[side].cop_m[k]
+        np.testing.assert_allclose(_vec(force.getPointAtTime(t)), [cop[0], 0.0, -cop[1]], atol=1e-12)
+    # Under a loaded foot, the CoP lies between its heel and toe.
+    heel, toe = (contact_point_states(run.model, run.result)[0][k, 0, i, 0] for i in (0, -1))
+    assert heel < loads["right"].cop_m[k, 0] < toe
+
+
+def test_recomputed_contact_forces_are_the_recorded_ones(exported):
+    run, _ = exported
+    _, normal = contact_point_states(run.model, run.result)
+    np.testing.assert_allclose(normal.sum(axis=2), run.result.grf[:, :, 1], rtol=0, atol=1e-9)
+    assert run.result.grf[:, :, 1].max() > 500.0
+
+
+def test_centre_of_pressure_hand_case():
+    # Heel (x 0) and toe (x 0.2) at y 0.1, sunk 1 cm, carrying 300 N and 100 N, friction 40 N each:
+    # P_x = (0 * 300 + 0.2 * 100 - (-0.01) * 80) / 400 = 0.052 m; on one line there is no free moment.
+    points = np.array([[0.0, 0.1, -0.01], [0.2, 0.1, -0.01]])
+    cop, moment = centre_of_pressure(points, [300.0, 100.0], [40.0, 40.0])
+    np.testing.assert_allclose(cop, [0.052, 0.1, 0.0], atol=1e-15)
+    assert moment == 0.0
+    # Side by side (y 0 and 0.2) with opposite friction: P_y midway and a free moment of 2 * 0.1 * 50.
+    points = np.array([[0.0, 0.0, 0.0], [0.0, 0.2, 0.0]])
+    cop, moment = centre_of_pressure(points, [200.0, 200.0], [50.0, -50.0])
+    np.testing.assert_allclose(cop, [0.0, 0.1, 0.0], atol=1e-15)
+    assert moment == pytest.approx(10.0, abs=1e-12)
+    # A foot in the air: the CoP sits under the points and carries nothing.
+    cop, moment = centre_of_pressure(points, [0.0, 0.0], [0.0, 0.0])
+    np.testing.assert_allclose(cop, [0.0, 0.1, 0.0])
+
+
+def test_the_ground_reaction_has_no_horizontal_moment_about_the_centre_of_pressure():
+    rng = np.random.default_rng(1)
+    points = rng.uniform(-0.1, 0.1, (5, 3))
+    normal, friction = rng.uniform(10, 200, 5), rng.uniform(-30, 30, 5)
+    cop, free_moment = centre_of_pressure(points, normal, friction)
+    forces = np.column_stack([friction, np.zeros(5), normal])
+    moment = np.cross(points - cop, forces).sum(axis=0)
+    np.testing.assert_allclose(moment, [0.0, 0.0, free_moment], atol=1e-12)
+
+
+def test_storage_reader_reads_what_opensim_writes(tmp_path):
+    table = osim.TimeSeriesTable()
+    table.setColumnLabels(["hip_flexion_r", "knee_angle_r"])
+    for i in range(5):
+        table.appendRow(0.01 * i, osim.RowVector([10.0 + i, -20.0 - i]))
+    table.addTableMetaDataString("inDegrees", "yes")
+    osim.STOFileAdapter.write(table, str(tmp_path / "walk.sto"))
+    got = read_storage(tmp_path / "walk.sto")
+    assert got.in_degrees and got.labels == ("hip_flexion_r", "knee_angle_r")
+    np.testing.assert_allclose(got.time_s, 0.01 * np.arange(5))
+    np.testing.assert_allclose(got.column("knee_angle_r"), -20.0 - np.arange(5))
