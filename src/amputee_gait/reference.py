@@ -43,6 +43,8 @@ DATA_DIR = Path(__file__).resolve().parent / "data"
 SHIPPED = {"winter1991": "reference_winter1991.json", "winter_a1": "reference_winter_a1.json"}
 JOINTS = ("hip", "knee", "ankle")
 SIDES = ("right", "left")
+# Recorded walks, read by amputee_gait.interop (imported only when one is asked for).
+MOTION_SUFFIXES = (".mot", ".sto", ".c3d")
 
 # File column -> (GaitReference attribute, key, unit in the file).
 COLUMNS = {
@@ -61,6 +63,11 @@ REQUIRED_COLUMNS = ("percent_cycle", "hip_flexion_deg", "knee_flexion_deg", "ank
 # below the resolution of marker-based joint angles and far below the ~5 deg
 # between-subject SD, so more harmonics would only fit noise and corners.
 FIT_TOLERANCES = {"deg": (0.15, 0.5), "BW": (0.005, 0.02)}
+# A subject's walk averaged over its strides (interop.motion_reference) is smooth,
+# resampled at 1 % by a spline rather than read from a coarse published table:
+# fitted as loosely as above, its reference could drop a harmonic worth 0.3 deg
+# and no longer reproduce the curves it was recorded from.
+RECORDED_WALK_FIT_TOLERANCES = {"deg": (0.03, 0.1), "BW": (0.001, 0.004)}
 MAX_HARMONICS = 12
 # At least 4 samples per harmonic keeps the least-squares fit from interpolating.
 SAMPLES_PER_HARMONIC = 4
@@ -342,8 +349,8 @@ def _check_percent(percent: np.ndarray, line_of_row: list[int], path: Path) -> N
         )
 
 
-def fit_table(table: NormativeTable) -> dict[str, CurveFit]:
-    """Fit every known column of ``table`` with :func:`fit_fourier` and ``FIT_TOLERANCES``.
+def fit_table(table: NormativeTable, tolerances=FIT_TOLERANCES) -> dict[str, CurveFit]:
+    """Fit every known column of ``table`` with :func:`fit_fourier` and ``tolerances`` (RMS, max) per unit.
 
     A 100 % row is dropped first: it is the next cycle's heel contact, i.e.
     phase 0 again, and fitting it too would count that instant twice.
@@ -356,7 +363,7 @@ def fit_table(table: NormativeTable) -> dict[str, CurveFit]:
     fits = {}
     for name in COLUMNS:
         if name in table.columns:
-            rms_tol, max_tol = FIT_TOLERANCES[COLUMNS[name][2]]
+            rms_tol, max_tol = tolerances[COLUMNS[name][2]]
             fits[name] = fit_fourier(phase, table.columns[name][keep], rms_tol=rms_tol, max_abs_tol=max_tol)
     return fits
 
@@ -473,17 +480,35 @@ def _check_positive(value, what: str, where: str) -> float:
     return float(value)
 
 
+def reference_from_table(table: NormativeTable, name: str, source: str, cycle_s: float,
+                         speed_m_s: float | None, tolerances=FIT_TOLERANCES) -> GaitReference:
+    """Fit every column of ``table`` (:func:`fit_table`) into a :class:`GaitReference`."""
+    fits = fit_table(table, tolerances)
+    return _assemble(
+        name,
+        source,
+        cycle_s,
+        speed_m_s,
+        {col: fit.curve for col, fit in fits.items()},
+        {col: (fit.rms, fit.max_abs) for col, fit in fits.items()},
+    )
+
+
 def load_reference(
-    name_or_path="winter1991", *, cycle_s: float | None = None, speed_m_s: float | None = None
+    name_or_path="winter1991", *, cycle_s: float | None = None, speed_m_s: float | None = None, mapping=None
 ) -> GaitReference:
-    """Load a shipped reference by name, or fit a normative CSV file.
+    """Load a shipped reference by name, or fit a normative CSV file or a recorded walk.
 
     Args:
-        name_or_path: ``'winter1991'`` (default), ``'winter_a1'``, or the path of
-            a CSV in the format of :func:`read_normative_csv`.
+        name_or_path: ``'winter1991'`` (default), ``'winter_a1'``, the path of
+            a CSV in the format of :func:`read_normative_csv`, or of one subject's
+            walk: an OpenSim ``.mot``/``.sto`` coordinates file or a ``.c3d`` with
+            gait events (:mod:`amputee_gait.interop.motion_reference`).
         cycle_s: gait-cycle duration in s; overrides the file's. A CSV without
             a ``# cycle_s = ...`` line needs it.
         speed_m_s: walking speed in m/s; overrides the file's (optional).
+        mapping: for a recorded walk, the name or path of the TOML mapping its
+            columns to our joints (:mod:`amputee_gait.interop.name_mapping`).
 
     Returns:
         GaitReference
@@ -496,6 +521,10 @@ def load_reference(
     if speed_m_s is not None:
         speed_m_s = _check_positive(speed_m_s, "speed_m_s (walking speed in m/s)", "load_reference")
 
+    if mapping is not None and Path(name_or_path).suffix.lower() not in MOTION_SUFFIXES:
+        raise GaitReferenceError(
+            f"reference {str(name_or_path)!r}: a mapping applies to {', '.join(MOTION_SUFFIXES)} references only"
+        )
     if isinstance(name_or_path, str) and name_or_path in SHIPPED:
         doc = json.loads((DATA_DIR / SHIPPED[name_or_path]).read_text(encoding="utf-8"))
         curves = {col: FourierCurve(c["a0"], c["cos"], c["sin"]) for col, c in doc["curves"].items()}
@@ -510,10 +539,14 @@ def load_reference(
         )
 
     path = Path(name_or_path)
+    if path.suffix.lower() in MOTION_SUFFIXES:
+        from .interop.motion_reference import load_motion_reference
+
+        return load_motion_reference(path, mapping, cycle_s, speed_m_s)
     if not path.exists() and path.suffix.lower() != ".csv":
         raise GaitReferenceError(
             f"unknown reference {str(name_or_path)!r}: expected {' or '.join(map(repr, SHIPPED))}, "
-            "or the path of a normative CSV file"
+            "or the path of a normative CSV file, an OpenSim .mot/.sto or a .c3d walk"
         )
     table = read_normative_csv(path)
     cycle_s = cycle_s or table.cycle_s
@@ -526,12 +559,5 @@ def load_reference(
     speed_m_s = speed_m_s or table.speed_m_s
     if speed_m_s is not None:
         speed_m_s = _check_positive(speed_m_s, "speed_m_s", str(path))
-    fits = fit_table(table)
-    return _assemble(
-        path.stem,
-        " ".join(table.comments) or f"normative gait file {path}",
-        cycle_s,
-        speed_m_s,
-        {col: fit.curve for col, fit in fits.items()},
-        {col: (fit.rms, fit.max_abs) for col, fit in fits.items()},
-    )
+    return reference_from_table(table, path.stem, " ".join(table.comments) or f"normative gait file {path}",
+                                cycle_s, speed_m_s)

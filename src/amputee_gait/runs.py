@@ -23,10 +23,14 @@ def run_normal_walk(
     cycles: int = 10,
     dt_s: float | None = None,
     show_progress: bool = True,
+    reference_map=None,
 ) -> dict:
-    """Simulate ``cycles`` gait cycles of the normal walk; write trajectory.npz and summary.json."""
+    """Simulate ``cycles`` gait cycles of the normal walk; write trajectory.npz and summary.json.
+
+    ``reference_map`` names the TOML mapping of a recorded-walk reference's columns (.mot/.sto/.c3d).
+    """
     gait_model = load_model(model)
-    ref = load_reference(reference)
+    ref = load_reference(reference, mapping=reference_map)
     parameters = load_gains(gains)
     cycle_s = parameters.cycle_s or ref.cycle_s
     options = walk_options(cycles, cycle_s, dt_s)

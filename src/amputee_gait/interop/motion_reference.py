@@ -1,0 +1,161 @@
+"""A reference gait from one subject's recorded walk (.mot/.sto coordinates, or a C3D with events).
+
+The walk is cut at each leg's heel strikes into strides, each stride is
+time-normalised to 0-100 % (a cubic spline through the samples, so a 100 Hz
+recording resamples to well under 0.01 deg), the strides of both legs are
+averaged (their SD kept), and the mean curves are fitted by the same code and
+method as the shipped references (:func:`amputee_gait.reference.fit_table`: fewest
+harmonics meeting a tolerance), at the tighter ``RECORDED_WALK_FIT_TOLERANCES``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..errors import GaitReferenceError
+from ..metrics import N_PERCENT
+from ..reference import (
+    RECORDED_WALK_FIT_TOLERANCES,
+    GaitReference,
+    NormativeTable,
+    reference_from_table,
+)
+from .name_mapping import JOINT_KINDS, CoordinateMapping, load_mapping
+from .storage_files import read_storage
+
+# Reference-file columns, by joint kind, for the mean and the SD (reference.COLUMNS).
+MEAN_COLUMNS = {"hip": "hip_flexion_deg", "knee": "knee_flexion_deg", "ankle": "ankle_dorsiflexion_deg"}
+SD_COLUMNS = {"hip": "hip_flexion_sd_deg", "knee": "knee_flexion_sd_deg", "ankle": "ankle_dorsiflexion_sd_deg"}
+DEFAULT_MAPPING = {".mot": "amputee_gait", ".sto": "amputee_gait", ".c3d": "plug_in_gait"}
+# A walking knee moves through 40-70 deg per stride; an angle column "in degrees"
+# whose largest swing over the walk is under this is almost surely radians.
+MIN_WALKING_RANGE_DEG = 6.0
+FULL_TURN_RAD = 2.0 * np.pi
+
+
+@dataclass(frozen=True)
+class RecordedWalk:
+    """Joint angles of a recorded walk, in our names and clinical signs.
+
+    Attributes:
+        path: the file read.
+        time_s: (T,) sample times, strictly increasing, s.
+        angles_deg: per (side, kind), (T,) angle, degrees.
+        heel_strikes_s: per side with angles, heel-strike times, s.
+    """
+
+    path: Path
+    time_s: np.ndarray
+    angles_deg: dict[tuple[str, str], np.ndarray]
+    heel_strikes_s: dict[str, np.ndarray]
+
+
+def check_units(path: Path, columns: dict[str, np.ndarray], in_degrees: bool, header_note: str) -> None:
+    """Refuse angle columns whose values contradict the declared unit (radians labelled degrees, or back)."""
+    spans = {name: float(np.ptp(values)) for name, values in columns.items()}
+    widest = max(spans, key=spans.get)
+    if in_degrees and spans[widest] < MIN_WALKING_RANGE_DEG:
+        raise GaitReferenceError(
+            f"{path}: column {widest!r} is labelled degrees ({header_note}) but swings only {spans[widest]:.3g} "
+            f"over the walk, as radians would; convert the angles to degrees or declare radians"
+        )
+    peaks = {name: float(np.max(np.abs(values))) for name, values in columns.items()}
+    largest = max(peaks, key=peaks.get)
+    if not in_degrees and peaks[largest] > FULL_TURN_RAD:
+        raise GaitReferenceError(
+            f"{path}: column {largest!r} is labelled radians ({header_note}) but reaches {peaks[largest]:.3g}, "
+            "more than a full turn, as degrees would; set inDegrees=yes in the header"
+        )
+
+
+def mapped_columns(path: Path, available, mapping: CoordinateMapping, read) -> dict[tuple[str, str], np.ndarray]:
+    """Read each mapped column with ``read(label)``, sign applied; refuse a missing one."""
+    columns = {}
+    for side, joints in mapping.joints.items():
+        for kind in JOINT_KINDS:
+            entry = joints[kind]
+            if entry.column not in available:
+                raise GaitReferenceError(
+                    f"{path}: no column {entry.column!r} (the {side} {kind} in mapping {mapping.source}); "
+                    f"the file has {', '.join(available)}; give a mapping (--reference-map) that names its columns"
+                )
+            columns[(side, kind)] = entry.sign * read(entry.column)
+    return columns
+
+
+def read_storage_walk(path: Path, mapping: CoordinateMapping) -> RecordedWalk:
+    """A .mot/.sto walk: the mapped coordinates, the heel strikes from the mapping's ``[events]``."""
+    table = read_storage(path)
+    columns = mapped_columns(path, table.labels, mapping, table.column)
+    check_units(path, {mapping.joints[s][k].column: v for (s, k), v in columns.items()}, table.in_degrees,
+                f"inDegrees={'yes' if table.in_degrees else 'no'}")
+    if not table.in_degrees:
+        columns = {key: np.degrees(values) for key, values in columns.items()}
+    strikes = {side: np.array(mapping.heel_strikes_s.get(side, ())) for side in mapping.joints}
+    if not any(len(times) for times in strikes.values()):
+        raise GaitReferenceError(
+            f"{path}: no gait events (a .mot/.sto carries none); add the heel strikes to mapping "
+            f"{mapping.source} as [events] right_heel_strike_s = [t1, t2, ...] (s)"
+        )
+    return RecordedWalk(Path(path), table.time_s, columns, strikes)
+
+
+def _strides(walk: RecordedWalk, side: str) -> list[tuple[float, float]]:
+    times = np.sort(walk.heel_strikes_s.get(side, np.array([])))
+    inside = times[(times >= walk.time_s[0]) & (times <= walk.time_s[-1])]
+    return list(zip(inside[:-1], inside[1:]))
+
+
+def average_strides(walk: RecordedWalk) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray], float]:
+    """Percent (0..100), mean and SD (degrees) per joint kind over every stride, and the mean stride in s."""
+    percent = np.linspace(0.0, 100.0, N_PERCENT)
+    curves = {kind: [] for kind in JOINT_KINDS}
+    durations = []
+    for side in walk.heel_strikes_s:
+        for start, end in _strides(walk, side):
+            durations.append(end - start)
+            at = start + (end - start) * percent / 100.0
+            for kind in JOINT_KINDS:
+                curves[kind].append(CubicSpline(walk.time_s, walk.angles_deg[(side, kind)])(at))
+    if not durations:
+        counts = {side: len(t) for side, t in walk.heel_strikes_s.items()}
+        raise GaitReferenceError(
+            f"{walk.path}: no complete stride between {walk.time_s[0]:g} and {walk.time_s[-1]:g} s "
+            f"(heel strikes per side inside the recording: {counts}); a stride needs two heel strikes of the same "
+            "foot within the recorded time"
+        )
+    mean = {kind: np.mean(curves[kind], axis=0) for kind in JOINT_KINDS}
+    sd = {kind: np.std(curves[kind], axis=0, ddof=1) for kind in JOINT_KINDS} if len(durations) > 1 else {}
+    return percent, mean, sd, float(np.mean(durations))
+
+
+def reference_from_walk(walk: RecordedWalk, cycle_s: float | None = None,
+                        speed_m_s: float | None = None) -> GaitReference:
+    """The reference of ``walk``: its strides averaged, then fitted like the shipped references."""
+    percent, mean, sd, stride_s = average_strides(walk)
+    columns = {MEAN_COLUMNS[k]: v for k, v in mean.items()} | {SD_COLUMNS[k]: v for k, v in sd.items()}
+    n_strides = sum(len(_strides(walk, side)) for side in walk.heel_strikes_s)
+    note = f"{n_strides} stride(s) of {walk.path.name}, averaged"
+    table = NormativeTable(walk.path, (note,), stride_s, speed_m_s, percent, MappingProxyType(columns))
+    return reference_from_table(table, walk.path.stem, note, cycle_s or stride_s, speed_m_s,
+                                RECORDED_WALK_FIT_TOLERANCES)
+
+
+def load_motion_reference(path, mapping=None, cycle_s: float | None = None,
+                          speed_m_s: float | None = None) -> GaitReference:
+    """A :class:`GaitReference` from a .mot/.sto or .c3d walk, with ``mapping`` (name or path; default by suffix)."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    mapping = load_mapping(mapping or DEFAULT_MAPPING[suffix])
+    if suffix == ".c3d":
+        from .c3d_files import read_c3d_walk
+
+        walk = read_c3d_walk(path, mapping)
+    else:
+        walk = read_storage_walk(path, mapping)
+    return reference_from_walk(walk, cycle_s, speed_m_s)
