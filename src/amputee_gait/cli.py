@@ -14,6 +14,7 @@ from pathlib import Path
 from . import __version__
 from .argtypes import positive_float, positive_int
 from .errors import AmputeeGaitError, ConfigError
+from .interop.commands import add_export_option, add_export_parser, export_walks
 from .optimisation.commands import add_optimise_parser
 from .visualisation.commands import add_plot_parser, add_replay_parser
 
@@ -24,10 +25,15 @@ def _add_simulate(sub) -> None:
     p.add_argument("--model", default="normal", help="shipped model name or URDF path (default: normal)")
     p.add_argument("--gains", type=Path, default=None, help="gains file (default: the shipped optimised gains)")
     p.add_argument("--reference", default="winter1991",
-                   help="reference gait: winter1991 (default), winter_a1, or a normative CSV path")
+                   help="reference gait: winter1991 (default), winter_a1, a normative CSV path, or one subject's "
+                   "walk: an OpenSim .mot/.sto coordinates file or a .c3d with gait events")
+    p.add_argument("--reference-map", default=None, metavar="TOML",
+                   help="for a .mot/.sto/.c3d reference: the mapping of its columns to our joints, a file or a "
+                   "shipped name (opensim_gait2392, opensim_rajagopal, plug_in_gait, amputee_gait)")
     p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles to simulate (default 10)")
     p.add_argument("--dt", type=positive_float, default=None, help="RK4 step in s (default: the converged step)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_export_option(p)
     p.set_defaults(handler=_run_simulate)
 
 
@@ -52,6 +58,7 @@ def _add_compare(sub) -> None:
     p.add_argument("--intact", choices=("pd", "replay"), default="pd",
                    help="drive the intact joints by the normal PD law (default) or replay its torques")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_export_option(p)
     p.set_defaults(handler=_run_compare)
 
 
@@ -79,6 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_compare(sub)
     add_replay_parser(sub)
     add_plot_parser(sub)
+    add_export_parser(sub)
     _add_bench(sub)
     return parser
 
@@ -88,10 +96,12 @@ def _run_simulate(args) -> int:
 
     summary = run_normal_walk(
         out_dir=args.out, model=args.model, gains=args.gains, reference=args.reference,
-        cycles=args.cycles, dt_s=args.dt, show_progress=not args.quiet,
+        cycles=args.cycles, dt_s=args.dt, show_progress=not args.quiet, reference_map=args.reference_map,
     )
     print(format_summary(summary))
     print(f"wrote {args.out / 'trajectory.npz'} and {args.out / 'summary.json'}")
+    for path in export_walks([args.out], args.export):
+        print(f"wrote {path}")
     return 0
 
 
@@ -107,12 +117,15 @@ def _run_reproduce(args) -> int:
 
 
 def _run_compare(args) -> int:
-    from .comparison import format_comparison, run_comparison
+    from .comparison import format_comparison, run_comparison, walk_folder
 
     comparison = run_comparison(args.out, models=args.model, prostheses=args.prosthesis, cycles=args.cycles,
                                 intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains)
     print(format_comparison(comparison))
     print(f"wrote {args.out / 'comparison.json'}")
+    walks = [args.out / "normal"] + [walk_folder(args.out, label) for label in comparison["prostheses"]]
+    for path in export_walks(walks, args.export):
+        print(f"wrote {path}")
     return 0
 
 

@@ -43,6 +43,11 @@ def _walk_entry(result, metrics) -> dict:
     }
 
 
+def walk_folder(out_dir: Path, label: str) -> Path:
+    """The folder of the prosthetic walk ``label`` of a comparison in ``out_dir`` (a file-system-safe name)."""
+    return Path(out_dir) / label.replace("@", "_at_").replace(":", "_")
+
+
 def run_comparison(
     out_dir: Path,
     models: list[str] | None = None,
@@ -104,7 +109,7 @@ def run_comparison(
                     "prosthesis": prosthesis.to_dict(),
                 }
                 entries[label] = entry
-                run_dir = out_dir / label.replace("@", "_at_").replace(":", "_")
+                run_dir = walk_folder(out_dir, label)
                 save_trajectory(run_dir / "trajectory.npz", walk.result)
                 write_json(run_dir / "summary.json", {"model": str(gait_model.path), **entry})
                 done += 1
