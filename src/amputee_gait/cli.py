@@ -14,7 +14,7 @@ from pathlib import Path
 from . import __version__
 from .argtypes import positive_float, positive_int
 from .errors import AmputeeGaitError, ConfigError
-from .interop.commands import add_export_option, add_export_parser, export_walks
+from .interop.commands import add_export_option, add_export_parser, check_export_formats, export_walks
 from .optimisation.commands import add_optimise_parser
 from .visualisation.commands import add_plot_parser, add_replay_parser
 
@@ -94,6 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _run_simulate(args) -> int:
     from .runs import format_summary, run_normal_walk
 
+    check_export_formats(args.export)
     summary = run_normal_walk(
         out_dir=args.out, model=args.model, gains=args.gains, reference=args.reference,
         cycles=args.cycles, dt_s=args.dt, show_progress=not args.quiet, reference_map=args.reference_map,
@@ -119,6 +120,7 @@ def _run_reproduce(args) -> int:
 def _run_compare(args) -> int:
     from .comparison import format_comparison, run_comparison, walk_folder
 
+    check_export_formats(args.export)
     comparison = run_comparison(args.out, models=args.model, prostheses=args.prosthesis, cycles=args.cycles,
                                 intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains)
     print(format_comparison(comparison))

@@ -17,6 +17,14 @@ def add_export_option(parser: argparse.ArgumentParser) -> None:
                         help=f"also export each walk into its folder: {', '.join(FORMATS)} (repeatable)")
 
 
+def check_export_formats(formats) -> None:
+    """Refuse, before any walk is simulated, an export whose optional package is missing."""
+    if "c3d" in formats:
+        from .optional_packages import require
+
+        require("ezc3d")
+
+
 def export_walks(run_dirs, formats) -> list[Path]:
     """Export every folder of ``run_dirs`` into itself in ``formats``; return the files written."""
     from .export import export_run
