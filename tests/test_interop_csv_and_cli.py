@@ -31,7 +31,8 @@ def test_csv_is_stride_normalised_and_its_mean_and_sd_give_the_summarys_rms_erro
                for side in ("right", "left")}
     assert strides == summary["analysed_strides"]
     reference = np.degrees(ref.angles(np.linspace(0.0, 1.0, 101)))
-    for j, (kind, name) in enumerate((("hip", "hip_flexion"), ("knee", "knee_flexion"), ("ankle", "ankle_dorsiflexion"))):
+    names = {"hip": "hip_flexion", "knee": "knee_flexion", "ankle": "ankle_dorsiflexion"}
+    for j, (kind, name) in enumerate(names.items()):
         n = strides["right"]
         mean, sd = columns[f"right_{name}_deg_mean"], columns[f"right_{name}_deg_sd"]
         # Over n strides: mean (c - r)^2 = (mean c - r)^2 + population variance = ... + sd^2 (n - 1) / n.
@@ -72,7 +73,8 @@ def test_c3d_export_without_ezc3d_names_the_extra_and_writes_nothing(short_walk_
 
 def test_importing_the_cli_loads_neither_opensim_nor_ezc3d():
     code = ("import amputee_gait, amputee_gait.cli, amputee_gait.interop.commands, sys; "
-            "heavy = sorted(m for m in sys.modules if m.split('.')[0] in ('opensim', 'ezc3d')); assert not heavy, heavy")
+            "heavy = sorted(m for m in sys.modules if m.split('.')[0] in ('opensim', 'ezc3d')); "
+            "assert not heavy, heavy")
     done = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
 

@@ -135,7 +135,8 @@ def test_ground_reactions_load_through_external_loads_onto_the_feet(exported):
     loads = foot_loads(run.model, run.result)
     k = int(np.argmax(run.result.grf[:, 0, 1]))  # right foot, peak load
     for side, s in (("right", 0), ("left", 1)):
-        force = osim.ExternalForce.safeDownCast(model.getComponent(f"/componentset/externalloads/{side}_ground_reaction"))
+        path = f"/componentset/externalloads/{side}_ground_reaction"
+        force = osim.ExternalForce.safeDownCast(model.getComponent(path))
         assert force.getAppliedToBodyName() == f"{side}_foot"
         t = float(run.result.t[k])
         got_force = _vec(force.getForceAtTime(t))

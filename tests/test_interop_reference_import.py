@@ -1,4 +1,4 @@
-"""Recorded walks as references: an OpenSim motion of the reference walk gives the reference back; bad files are refused."""
+"""Recorded walks as references: a motion of the reference walk gives the reference back; bad files are refused."""
 
 from __future__ import annotations
 

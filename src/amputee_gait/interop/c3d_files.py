@@ -192,7 +192,7 @@ def read_c3d_walk(path: Path, mapping: CoordinateMapping):
         raise GaitReferenceError(f"{path}: C3D file not found")
     try:
         c3d = ezc3d.c3d(str(path))
-    except Exception as exc:  # ezc3d raises plain RuntimeError/ValueError for any malformed file
+    except (RuntimeError, ValueError, OSError, IndexError) as exc:  # what ezc3d raises for a malformed file
         raise GaitReferenceError(f"{path}: not a readable C3D file ({exc})") from None
     parameters = c3d["parameters"]
     labels = [label.strip() for label in parameters["POINT"]["LABELS"]["value"]]

@@ -86,7 +86,8 @@ def contact_point_states(gait_model: GaitModel, result: SimulationResult,
     positions = np.empty((len(result.t), len(SIDES), n_points, 3))
     normal = np.empty((len(result.t), len(SIDES), n_points))
     # Scratch outputs of the kernel: only its per-point state (x, depth, F_N) is used.
-    anchors, f_lin, f_ang, grf, state = np.zeros(n_points), np.zeros(3), np.zeros(3), np.zeros(2), np.zeros((n_points, 3))
+    anchors, f_lin, f_ang, grf = np.zeros(n_points), np.zeros(3), np.zeros(3), np.zeros(2)
+    state = np.zeros((n_points, 3))
     for k in range(len(result.t)):
         pin.forwardKinematics(model, data, q[k], v[k])
         for s, side in enumerate(SIDES):

@@ -28,7 +28,7 @@ ANGLE_NAMES = {"hip": "hip_flexion", "knee": "knee_flexion", "ankle": "ankle_dor
 
 
 def analysed_strides(run: RunToExport, skip_strides: int = 1) -> dict[str, list[tuple[float, float]]]:
-    """Per side, the (start, end) times of the strides after the first, as :func:`~amputee_gait.metrics.compute_metrics` cuts them."""
+    """Per side, the (start, end) times of the strides after the first, cut as the run's metrics cut them."""
     stride_s = run.summary.get("stride_time_s")
     # Only the bounce-merging interval depends on it; the default reference's cycle is as good a scale.
     if not (isinstance(stride_s, (int, float)) and math.isfinite(stride_s) and stride_s > 0):
@@ -66,8 +66,8 @@ def gait_lab_csv_text(run: RunToExport) -> str:
     counts, columns = stride_table(run)
     lines = [
         f"# amputee-gait run {run.folder} (model {run.model.path.name})",
-        "# each stride from heel strike to the next of the same foot, time-normalised to 0-100 %; "
-        "mean and SD over the strides after the first",
+        ("# each stride from heel strike to the next of the same foot, time-normalised to 0-100 %; "
+         "mean and SD over the strides after the first"),
         *(f"# {side}_strides = {n}" for side, n in counts.items()),
         f"# body_mass_kg = {run.model.total_mass_kg:.4f}",
         ",".join(columns),

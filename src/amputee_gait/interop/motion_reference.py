@@ -10,6 +10,7 @@ harmonics meeting a tolerance), at the tighter ``RECORDED_WALK_FIT_TOLERANCES``.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -108,7 +109,7 @@ def read_storage_walk(path: Path, mapping: CoordinateMapping) -> RecordedWalk:
 def _strides(walk: RecordedWalk, side: str) -> list[tuple[float, float]]:
     times = np.sort(walk.heel_strikes_s.get(side, np.array([])))
     inside = times[(times >= walk.time_s[0]) & (times <= walk.time_s[-1])]
-    return list(zip(inside[:-1], inside[1:]))
+    return list(itertools.pairwise(inside))
 
 
 def average_strides(walk: RecordedWalk) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray], float]:

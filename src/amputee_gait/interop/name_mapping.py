@@ -98,7 +98,9 @@ def load_mapping(name_or_path) -> CoordinateMapping:
         reject_unknown_keys(table, JOINT_KINDS, f"{path} [{side}]", "joint")
         missing = [kind for kind in JOINT_KINDS if kind not in table]
         if missing:
-            raise ConfigError(f"{path} [{side}]: no entry for {', '.join(missing)}; map all of {', '.join(JOINT_KINDS)}")
+            raise ConfigError(
+                f"{path} [{side}]: no entry for {', '.join(missing)}; map all of {', '.join(JOINT_KINDS)}"
+            )
         joints[side] = {kind: _column_map(table[kind], f"{path} [{side}] {kind}") for kind in JOINT_KINDS}
     events = document.get("events", {})
     reject_unknown_keys(events, EVENT_KEYS, f"{path} [events]", "event")

@@ -117,7 +117,9 @@ def read_storage(path: Path) -> StorageTable:
         cells = line.split(delimiter)
         lineno = end + 3 + offset
         if len(cells) != len(labels):
-            raise GaitReferenceError(f"{path}, line {lineno}: {len(cells)} values, expected {len(labels)} (one per label)")
+            raise GaitReferenceError(
+                f"{path}, line {lineno}: {len(cells)} values, expected {len(labels)} (one per label)"
+            )
         try:
             rows.append([float(c) for c in cells])
         except ValueError:
