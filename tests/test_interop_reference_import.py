@@ -142,3 +142,14 @@ def test_simulate_walks_to_an_imported_reference(tmp_path, ref):
 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["reference"] == "walk" and not summary["fell"]
+
+
+def test_a_foot_slap_is_not_a_stride(tmp_path, ref):
+    # A second heel strike 0.19 s after the first (a prosthetic foot slapping down) is the same contact.
+    strikes = write_walk(tmp_path / "walk.mot", ref)
+    strikes["right"] = sorted(strikes["right"] + [t + 0.19 for t in strikes["right"][:-1]])
+    write_mapping(tmp_path / "m.toml", "opensim_gait2392", strikes)
+    imported = load_reference(tmp_path / "walk.mot", mapping=tmp_path / "m.toml")
+    assert imported.cycle_s == pytest.approx(ref.cycle_s, rel=1e-12)
+    phase = np.linspace(0.0, 1.0, 101)
+    assert np.degrees(np.abs(imported.angles(phase) - ref.angles(phase))).max() < 0.1

@@ -27,14 +27,19 @@ MIN_STRIDE_FRACTION = 0.4
 N_PERCENT = 101
 
 
+def merge_bounces(strike_times_s, min_interval_s: float) -> np.ndarray:
+    """Heel-strike times in order, each strike within ``min_interval_s`` of the last one kept merged into it."""
+    times = []
+    for time_s in strike_times_s:
+        if not times or time_s - times[-1] >= min_interval_s:
+            times.append(time_s)
+    return np.array(times, dtype=float)
+
+
 def heel_strikes(result: SimulationResult, side: str, min_interval_s: float) -> np.ndarray:
     """Times of ``side``'s heel strikes, bounces within ``min_interval_s`` merged into the first."""
-    times = []
-    for event in result.events:
-        is_strike = event.side == side and event.kind == "heel_strike"
-        if is_strike and (not times or event.time_s - times[-1] >= min_interval_s):
-            times.append(event.time_s)
-    return np.array(times)
+    strikes = [e.time_s for e in result.events if e.side == side and e.kind == "heel_strike"]
+    return merge_bounces(strikes, min_interval_s)
 
 
 def stride_normalised(result: SimulationResult, column: np.ndarray, start_s: float, end_s: float) -> np.ndarray:

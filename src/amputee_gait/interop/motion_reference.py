@@ -10,6 +10,7 @@ harmonics meeting a tolerance), at the tighter ``RECORDED_WALK_FIT_TOLERANCES``.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,11 +20,12 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..errors import GaitReferenceError
-from ..metrics import N_PERCENT
+from ..metrics import MIN_STRIDE_FRACTION, N_PERCENT, merge_bounces
 from ..reference import (
     RECORDED_WALK_FIT_TOLERANCES,
     GaitReference,
     NormativeTable,
+    load_reference,
     reference_from_table,
 )
 from .name_mapping import JOINT_KINDS, CoordinateMapping, load_mapping
@@ -106,10 +108,18 @@ def read_storage_walk(path: Path, mapping: CoordinateMapping) -> RecordedWalk:
     return RecordedWalk(Path(path), table.time_s, columns, strikes)
 
 
+@functools.cache
+def _normal_stride_s() -> float:
+    return load_reference().cycle_s
+
+
 def _strides(walk: RecordedWalk, side: str) -> list[tuple[float, float]]:
+    """Consecutive heel strikes inside the recording; a foot slap or bounce (a strike sooner than
+    ``MIN_STRIDE_FRACTION`` of the default reference's stride after the last) is the same contact, as in
+    the metrics."""
     times = np.sort(walk.heel_strikes_s.get(side, np.array([])))
     inside = times[(times >= walk.time_s[0]) & (times <= walk.time_s[-1])]
-    return list(itertools.pairwise(inside))
+    return list(itertools.pairwise(merge_bounces(inside, MIN_STRIDE_FRACTION * _normal_stride_s())))
 
 
 def average_strides(walk: RecordedWalk) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray], float]:
