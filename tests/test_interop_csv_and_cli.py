@@ -13,6 +13,7 @@ import pytest
 from amputee_gait.cli import main
 from amputee_gait.interop.gait_lab_csv import gait_lab_csv_text
 from amputee_gait.interop.run_input import load_run
+from amputee_gait.prosthesis_walk import SHIPPED_PROSTHESES
 
 
 def _read_csv(text: str):
@@ -91,3 +92,17 @@ def test_simulate_exports_into_its_folder(tmp_path):
     out = tmp_path / "walk"
     assert main(["simulate", "--out", str(out), "--cycles", "1", "--export", "opensim", "--quiet"]) == 0
     assert {"walk.osim", "walk.mot", "walk_grf.mot", "walk_external_loads.xml"} <= {p.name for p in out.iterdir()}
+
+
+def test_compare_exports_the_prosthetic_walk_too(tmp_path):
+    opensim = pytest.importorskip("opensim", reason='reading the export back needs pip install ".[opensim]"')
+    out = tmp_path / "cmp"
+    assert main(["compare", "--out", str(out), "--cycles", "1", "--prosthesis", str(SHIPPED_PROSTHESES["hydraulic"]),
+                 "--export", "opensim", "--quiet"]) == 0
+    model = opensim.Model(str(out / "hydraulic" / "hydraulic.osim"))
+    state = model.initSystem()
+    # The transfemoral model: a lighter prosthetic leg, and its knee mechanism's frames as markers.
+    assert 70.0 < model.getTotalMass(state) < 74.0
+    markers = model.getMarkerSet()
+    assert any(markers.get(i).getName().endswith("_knee_damper_upper") for i in range(markers.getSize()))
+    assert (out / "normal" / "normal.mot").is_file()

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from amputee_gait.interop.centre_of_pressure import centre_of_pressure, contact_point_states, foot_loads
-from amputee_gait.interop.opensim_export import export_opensim
+from amputee_gait.interop.opensim_export import export_opensim, grf_labels
 from amputee_gait.interop.osim_model import OURS_TO_OPENSIM, osim_model_xml
 from amputee_gait.interop.run_input import load_run
 from amputee_gait.interop.storage_files import read_storage
@@ -125,6 +125,18 @@ def test_motion_file_opens_in_opensim_with_the_run_in_degrees(exported):
     model.initSystem()
     coords = model.getCoordinateSet()
     assert sorted(coords.get(i).getName() for i in range(coords.getSize())) == sorted(labels)
+
+
+def test_ground_reaction_file_has_opensims_external_load_columns(exported):
+    run, files = exported
+    table = osim.TimeSeriesTable(str(files["grf"]))
+    labels = list(table.getColumnLabels())
+    assert labels == grf_labels("right") + grf_labels("left")
+    assert labels[:3] == ["right_ground_force_vx", "right_ground_force_vy", "right_ground_force_vz"]
+    # y is up in OpenSim: the vertical force is the vy column.
+    np.testing.assert_allclose(table.getDependentColumn("left_ground_force_vy").to_numpy(), run.result.grf[:, 1, 1],
+                               atol=1e-9)
+    np.testing.assert_allclose(table.getDependentColumn("left_ground_force_vz").to_numpy(), 0.0)
 
 
 def test_ground_reactions_load_through_external_loads_onto_the_feet(exported):
