@@ -205,3 +205,16 @@ def test_storage_reader_reads_what_opensim_writes(tmp_path):
     assert got.in_degrees and got.labels == ("hip_flexion_r", "knee_angle_r")
     np.testing.assert_allclose(got.time_s, 0.01 * np.arange(5))
     np.testing.assert_allclose(got.column("knee_angle_r"), -20.0 - np.arange(5))
+
+
+def test_opensim_model_draws_each_segment_where_the_urdf_does(tmp_path, gm):
+    model, state = _opensim_model(tmp_path, gm.path)
+    bricks = {c.getAbsolutePathString(): osim.Brick.safeDownCast(c) for c in model.getComponentsList()
+              if c.getConcreteClassName() == "Brick"}
+    assert len(bricks) == 7  # one box per segment
+    shank = bricks["/bodyset/right_shank/right_shank_visual_0/right_shank_box_0"]
+    # The URDF box: 0.1 x 0.1 x 0.4428 m, centred 0.2214 m below the knee; in OpenSim its long axis is y.
+    np.testing.assert_allclose(_vec(shank.get_half_lengths()), [0.05, 0.2214, 0.05], atol=1e-12)
+    knee = _vec(model.getBodySet().get("right_shank").getPositionInGround(state))
+    np.testing.assert_allclose(_vec(shank.getFrame().getPositionInGround(state)) - knee, [0.0, -0.2214, 0.0],
+                               atol=1e-12)

@@ -8,6 +8,8 @@ coordinates ``root_x``, ``root_z``, ``root_pitch`` through the same tiny-mass
 links as the URDF, so the mass matrices agree to rounding. A massless link on a
 fixed joint (the contact points, the knee mechanism's attachment points) becomes
 a ``Marker`` on its parent body: ``right_foot_contact_0`` is the heel, ``_4`` the toe.
+The URDF's box visuals (the only shape the biped URDFs draw) become Bricks, so
+the GUI shows the segments.
 
 OpenSim is y-up (x forward, y up, z to the subject's right); we are z-up (x
 forward, y to the left, z up). Every vector is rotated by :data:`OURS_TO_OPENSIM`
@@ -71,12 +73,32 @@ def _offset_frame(name: str, parent_path: str, translation, rotation: Rotation) 
     return frame
 
 
+def _brick(link_name: str, index: int, visual) -> ET.Element:
+    """A URDF box visual as an offset frame of the body carrying a Brick, so the GUI draws the segment."""
+    origin = visual.origin if visual.origin is not None else np.eye(4)
+    frame = _offset_frame(f"{link_name}_visual_{index}", "..", OURS_TO_OPENSIM @ origin[:3, 3],
+                          Rotation.from_matrix(_opensim_rotation(origin[:3, :3])))
+    brick = ET.Element("Brick", name=f"{link_name}_box_{index}")
+    ET.SubElement(brick, "socket_frame").text = ".."
+    ET.SubElement(brick, "half_lengths").text = _text(np.abs(OURS_TO_OPENSIM @ visual.geometry.box.size) / 2.0)
+    if visual.material is not None and visual.material.color is not None:
+        appearance = ET.SubElement(brick, "Appearance")
+        ET.SubElement(appearance, "color").text = _text(visual.material.color.rgba[:3])
+    geometry = ET.Element("attached_geometry")
+    geometry.append(brick)
+    frame.insert(0, geometry)
+    return frame
+
+
 def _body(link) -> ET.Element:
     inertial = link.inertial
     rot = inertial.origin[:3, :3]
     # Inertia about the centre of mass, in the link frame, then in OpenSim's axes.
     inertia = OURS_TO_OPENSIM @ (rot @ inertial.inertia @ rot.T) @ OURS_TO_OPENSIM.T
     body = ET.Element("Body", name=link.name)
+    bricks = [_brick(link.name, i, visual) for i, visual in enumerate(link.visuals) if visual.geometry.box is not None]
+    if bricks:
+        ET.SubElement(body, "components").extend(bricks)
     ET.SubElement(body, "mass").text = repr(float(inertial.mass))
     ET.SubElement(body, "mass_center").text = _text(OURS_TO_OPENSIM @ inertial.origin[:3, 3])
     ET.SubElement(body, "inertia").text = _text(
