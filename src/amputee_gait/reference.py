@@ -66,8 +66,8 @@ FIT_TOLERANCES = {"deg": (0.15, 0.5), "BW": (0.005, 0.02)}
 # A subject's walk averaged over its strides (interop.motion_reference) is smooth,
 # resampled at 1 % by a spline rather than read from a coarse published table:
 # fitted as loosely as above, its reference could drop a harmonic worth 0.3 deg
-# and no longer reproduce the curves it was recorded from.
-RECORDED_WALK_FIT_TOLERANCES = {"deg": (0.03, 0.1), "BW": (0.001, 0.004)}
+# and no longer reproduce the curves it was recorded from. (Its columns are all angles.)
+RECORDED_WALK_FIT_TOLERANCES = {"deg": (0.03, 0.1)}
 MAX_HARMONICS = 12
 # At least 4 samples per harmonic keeps the least-squares fit from interpolating.
 SAMPLES_PER_HARMONIC = 4
