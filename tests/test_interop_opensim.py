@@ -218,3 +218,44 @@ def test_opensim_model_draws_each_segment_where_the_urdf_does(tmp_path, gm):
     knee = _vec(model.getBodySet().get("right_shank").getPositionInGround(state))
     np.testing.assert_allclose(_vec(shank.getFrame().getPositionInGround(state)) - knee, [0.0, -0.2214, 0.0],
                                atol=1e-12)
+
+
+def test_opensim_inverse_dynamics_with_the_exported_loads_equals_pinocchios(exported):
+    # Inverse dynamics is linear in the accelerations, so any udot checks the external loads'
+    # bodies, points, axes and signs: tau = M a + h - g - J^T f_ext, in both engines.
+    run, files = exported
+    model = osim.Model(str(files["model"]))
+    model.addModelComponent(osim.ExternalLoads(str(files["loads"]), True))
+    state = model.initSystem()
+    order = _mobility_of(model, state)
+    coords = model.getCoordinateSet()
+    gm, names = run.model, run.model.joint_names
+    data = gm.model.createData()
+    loads = foot_loads(gm, run.result)
+    rng = np.random.default_rng(11)
+    for k in (int(np.argmax(run.result.grf[:, 0, 1])), int(np.argmax(run.result.grf[:, 1, 1]))):
+        q = run.result.q[k, [run.result.column(n) for n in names]]
+        v = run.result.v[k, [run.result.column(n) for n in names]]
+        a = rng.normal(0.0, 2.0, len(names))
+        state.setTime(float(run.result.t[k]))
+        udot = osim.Vector(len(names), 0.0)
+        for i, name in enumerate(names):
+            coords.get(name).setValue(state, float(q[i]), False)
+            coords.get(name).setSpeedValue(state, float(v[i]))
+            udot.set(order[name], float(a[i]))
+        model.realizeVelocity(state)
+        solved = osim.InverseDynamicsSolver(model).solve(state, udot)
+        tau_osim = np.array([solved.get(order[name]) for name in names])
+        pin.forwardKinematics(gm.model, data, q, v)
+        fext = pin.StdVec_Force()
+        for _ in range(gm.model.njoints):
+            fext.append(pin.Force.Zero())
+        for side in ("right", "left"):
+            foot = loads[side]
+            force, point = foot.force_n[k], foot.cop_m[k]
+            moment = np.cross(point, force) + [0.0, 0.0, foot.free_moment_nm[k]]  # about the world origin
+            joint = gm.foot_joint_ids[side]
+            fext[joint] = data.oMi[joint].actInv(pin.Force(force, moment))
+        tau_pin = pin.rnea(gm.model, data, q, v, a, fext)
+        np.testing.assert_allclose(tau_osim, tau_pin, rtol=0, atol=1e-8)
+        assert np.abs(tau_pin).max() > 50.0  # loaded: the comparison is not of zeros
