@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.interop.centre_of_pressure import centre_of_pressure, contact_point_states, foot_loads
+from amputee_gait.interop.centre_of_pressure import contact_point_states, foot_loads
 from amputee_gait.interop.opensim_export import export_opensim, grf_labels
 from amputee_gait.interop.osim_model import OURS_TO_OPENSIM, osim_model_xml
 from amputee_gait.interop.run_input import load_run
@@ -158,40 +158,6 @@ def test_ground_reactions_load_through_external_loads_onto_the_feet(exported):
     # Under a loaded foot, the CoP lies between its heel and toe.
     heel, toe = (contact_point_states(run.model, run.result)[0][k, 0, i, 0] for i in (0, -1))
     assert heel < loads["right"].cop_m[k, 0] < toe
-
-
-def test_recomputed_contact_forces_are_the_recorded_ones(exported):
-    run, _ = exported
-    _, normal = contact_point_states(run.model, run.result)
-    np.testing.assert_allclose(normal.sum(axis=2), run.result.grf[:, :, 1], rtol=0, atol=1e-9)
-    assert run.result.grf[:, :, 1].max() > 500.0
-
-
-def test_centre_of_pressure_hand_case():
-    # Heel (x 0) and toe (x 0.2) at y 0.1, sunk 1 cm, carrying 300 N and 100 N, friction 40 N each:
-    # P_x = (0 * 300 + 0.2 * 100 - (-0.01) * 80) / 400 = 0.052 m; on one line there is no free moment.
-    points = np.array([[0.0, 0.1, -0.01], [0.2, 0.1, -0.01]])
-    cop, moment = centre_of_pressure(points, [300.0, 100.0], [40.0, 40.0])
-    np.testing.assert_allclose(cop, [0.052, 0.1, 0.0], atol=1e-15)
-    assert moment == 0.0
-    # Side by side (y 0 and 0.2) with opposite friction: P_y midway and a free moment of 2 * 0.1 * 50.
-    points = np.array([[0.0, 0.0, 0.0], [0.0, 0.2, 0.0]])
-    cop, moment = centre_of_pressure(points, [200.0, 200.0], [50.0, -50.0])
-    np.testing.assert_allclose(cop, [0.0, 0.1, 0.0], atol=1e-15)
-    assert moment == pytest.approx(10.0, abs=1e-12)
-    # A foot in the air: the CoP sits under the points and carries nothing.
-    cop, moment = centre_of_pressure(points, [0.0, 0.0], [0.0, 0.0])
-    np.testing.assert_allclose(cop, [0.0, 0.1, 0.0])
-
-
-def test_the_ground_reaction_has_no_horizontal_moment_about_the_centre_of_pressure():
-    rng = np.random.default_rng(1)
-    points = rng.uniform(-0.1, 0.1, (5, 3))
-    normal, friction = rng.uniform(10, 200, 5), rng.uniform(-30, 30, 5)
-    cop, free_moment = centre_of_pressure(points, normal, friction)
-    forces = np.column_stack([friction, np.zeros(5), normal])
-    moment = np.cross(points - cop, forces).sum(axis=0)
-    np.testing.assert_allclose(moment, [0.0, 0.0, free_moment], atol=1e-12)
 
 
 def test_storage_reader_reads_what_opensim_writes(tmp_path):

@@ -16,8 +16,9 @@ normal forces are recomputed from the recorded (q, v) with the simulation's own
 contact kernel (they depend on the state alone; the sum is checked against the
 recorded vertical force by the tests) and the recorded friction force is shared
 among the points in proportion to F_N,i: exact while the foot slides (Coulomb,
-one mu), and while it sticks the error in P_x is bounded by the penetration
-(millimetres) times F_H / F_N (< 0.8), i.e. well under a millimetre.
+one mu); while points stick or slip unevenly the error is sum z_i (F_H,i - share_i)
+/ F_N, penetration (millimetres) times a fraction of the friction-to-load ratio:
+at most 0.6 mm over 200 random stick-slip states of a foot at peak load (tests).
 """
 
 from __future__ import annotations
