@@ -20,3 +20,10 @@ class GaitReferenceError(AmputeeGaitError):
 class ConfigError(AmputeeGaitError):
     """A gains, parameter or job file, or a command-line value, is invalid."""
 
+
+
+def reject_unknown_keys(data: dict, known, source: str, what: str) -> None:
+    """Raise :class:`ConfigError` naming every key of ``data`` that is not in ``known``."""
+    unknown = set(data) - set(known)
+    if unknown:
+        raise ConfigError(f"{source}: unknown {what} key(s) {sorted(unknown)}; known: {sorted(known)}")
