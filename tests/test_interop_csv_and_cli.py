@@ -63,6 +63,22 @@ def test_export_of_a_missing_run_is_one_line_and_writes_nothing(tmp_path, capsys
     assert not out.exists()
 
 
+def test_export_of_a_run_whose_summary_names_no_model_path_is_one_line(short_walk_dir, tmp_path, capsys):
+    import json
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(short_walk_dir, run)
+    summary = json.loads((run / "summary.json").read_text())
+    summary["model"] = 5
+    (run / "summary.json").write_text(json.dumps(summary))
+    out = tmp_path / "export"
+    assert main(["export", str(run), "--format", "csv", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "summary.json: model = 5" in err and "Traceback" not in err
+    assert not out.exists()
+
+
 def test_c3d_export_without_ezc3d_names_the_extra_and_writes_nothing(short_walk_dir, tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "ezc3d", None)  # import ezc3d now raises ImportError
     out = tmp_path / "export"

@@ -8,6 +8,7 @@ from pathlib import Path
 from ..errors import ConfigError
 from ..io import load_trajectory, read_json
 from ..model import GaitModel, load_model
+from ..run_files import check_summary
 from ..simulation import SimulationResult
 
 
@@ -27,7 +28,7 @@ def load_run(folder: Path) -> RunToExport:
     folder = Path(folder)
     if not folder.is_dir():
         raise ConfigError(f"run folder {folder} does not exist; give a folder written by simulate or compare")
-    summary = read_json(folder / "summary.json", "run summary")
+    summary = check_summary(read_json(folder / "summary.json", "run summary"), folder / "summary.json")
     result = load_trajectory(folder / "trajectory.npz")
     model_path = summary.get("model", "normal")
     if not Path(model_path).is_file() and model_path != "normal":
