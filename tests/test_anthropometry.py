@@ -1,6 +1,6 @@
 """The anthropometric constants carried in code equal the published tables.
 
-``amputee_gait.anthropometry`` copies Dempster/Winter fractions into code so a
+``amputee_gait.model.anthropometry`` copies Dempster/Winter fractions into code so a
 model can be generated without the raw tables; these tests compare every one
 of them with ``../shared/data/`` (skipped, with the reason, when the tables are
 not checked out next to the repository).
@@ -14,11 +14,11 @@ from pathlib import Path
 
 import pytest
 
-from amputee_gait import anthropometry as A
-from amputee_gait.anthropometry import Subject
+from amputee_gait.model import anthropometry as A
+from amputee_gait.model.anthropometry import Subject
 from amputee_gait.errors import ModelError
-from amputee_gait.model import load_model
-from amputee_gait.urdf_builder import TINY_MASS_KG, build_normal_robot, write_urdf
+from amputee_gait.model.gait_model import load_model
+from amputee_gait.model.normal_urdf import TINY_MASS_KG, build_normal_robot, write_urdf
 
 DATA_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 # Our segment name -> row of Winter's Table 4.1.

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from amputee_gait.cli import main
-from amputee_gait.model import shipped_models
+from amputee_gait.model.gait_model import shipped_models
 
 
 @pytest.fixture(scope="module")

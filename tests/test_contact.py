@@ -18,11 +18,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.contact import ContactParameters
+from amputee_gait.dynamics.contact import ContactParameters
 from amputee_gait.errors import ConfigError
-from amputee_gait.model import CONTACT_FRAMES, LEG_JOINTS
-from amputee_gait.simulation import SimulationOptions, Simulator
-from amputee_gait.urdf_builder import SIDES
+from amputee_gait.model.gait_model import CONTACT_FRAMES, LEG_JOINTS
+from amputee_gait.dynamics.simulation import SimulationOptions, Simulator
+from amputee_gait.model.normal_urdf import SIDES
 
 PARAMS = ContactParameters()
 N_POINTS = 5

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from amputee_gait.controllers.pd_tracking import PDTrackingParameters
+from amputee_gait.control.pd_tracking import PDTrackingParameters
 from amputee_gait.errors import ConfigError
 from amputee_gait.optimisation.jobs import load_job
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from amputee_gait.cli import main
-from amputee_gait.controllers.knee import KNEE_KINDS
+from amputee_gait.control.knee import KNEE_KINDS
 from amputee_gait.errors import ConfigError
 from amputee_gait.optimisation import commands
 from amputee_gait.optimisation.jobs import load_job

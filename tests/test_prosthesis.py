@@ -10,21 +10,21 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.controllers.amputee import AmputeeController
-from amputee_gait.controllers.knee import (
+from amputee_gait.control.amputee import AmputeeController
+from amputee_gait.control.knee import (
     KneeGeometry,
     damper_length,
     damper_length_from_frames,
     knee_mechanism_torque,
     spring_length,
 )
-from amputee_gait.controllers.prosthesis import ProsthesisParameters, StanceSwitch
+from amputee_gait.control.prosthesis import ProsthesisParameters, StanceSwitch
 from amputee_gait.errors import ConfigError, ModelError
 from amputee_gait.io import load_gains
-from amputee_gait.prosthesis_urdf import ProsthesisGeometry, load_prosthetic_model
-from amputee_gait.reference import load_reference
-from amputee_gait.simulation import SimulationOptions, Simulator
-from amputee_gait.walk import simulate_with_controller
+from amputee_gait.model.prosthesis_urdf import ProsthesisGeometry, load_prosthetic_model
+from amputee_gait.gait.reference import load_reference
+from amputee_gait.dynamics.simulation import SimulationOptions, Simulator
+from amputee_gait.walking.walk import simulate_with_controller
 
 ROOT = Path(__file__).resolve().parents[1]
 HYDRAULIC, ELASTIC, FRICTION = 0, 1, 2
@@ -143,7 +143,7 @@ class _SpringOnly:
             stop_damping_nm_s_per_rad=0.0, ankle_stiffness_stance_nm_per_rad=0.0, ankle_stiffness_swing_nm_per_rad=0.0,
             ankle_damping_stance_nm_s_per_rad=0.0, ankle_damping_swing_nm_s_per_rad=0.0,
         )
-        from amputee_gait.controllers.prosthesis import ProsthesisController
+        from amputee_gait.control.prosthesis import ProsthesisController
 
         self.prosthesis = ProsthesisController(gm, side, params)
 

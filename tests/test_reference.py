@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from amputee_gait.errors import GaitReferenceError
-from amputee_gait.reference import (
+from amputee_gait.gait.reference import (
     COLUMNS,
     FIT_TOLERANCES,
     SHIPPED,

@@ -10,7 +10,7 @@ import subprocess
 import pytest
 
 from amputee_gait.cli import main
-from amputee_gait.prosthesis_walk import SHIPPED_PROSTHESES
+from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES
 
 
 @pytest.fixture(scope="module")

@@ -8,11 +8,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.events import GaitEvent
-from amputee_gait.metrics import compute_metrics
-from amputee_gait.model import CONTACT_FRAMES
-from amputee_gait.simulation import SimulationResult
-from amputee_gait.walk import initial_state
+from amputee_gait.dynamics.events import GaitEvent
+from amputee_gait.gait.metrics import compute_metrics
+from amputee_gait.model.gait_model import CONTACT_FRAMES
+from amputee_gait.dynamics.simulation import SimulationResult
+from amputee_gait.walking.walk import initial_state
 
 
 def _contact_points(gm, q, v):

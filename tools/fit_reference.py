@@ -3,7 +3,7 @@
     python tools/fit_reference.py                  # -> src/amputee_gait/data/reference_*.json
     python tools/fit_reference.py --data-dir DIR --out-dir DIR
 
-Each curve is fitted by ``amputee_gait.reference.fit_table`` (the code that also
+Each curve is fitted by ``amputee_gait.gait.reference.fit_table`` (the code that also
 fits a user's CSV), and written with its coefficients, harmonic count and fit
 error. The output is deterministic (rounded floats, sorted keys) so that
 ``tests/test_reference.py`` can regenerate it and compare bytes. The raw tables
@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from amputee_gait.errors import AmputeeGaitError
-from amputee_gait.reference import COLUMNS, FIT_TOLERANCES, MAX_HARMONICS, SHIPPED, fit_table, read_normative_csv
+from amputee_gait.gait.reference import COLUMNS, FIT_TOLERANCES, MAX_HARMONICS, SHIPPED, fit_table, read_normative_csv
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DATA_DIR = REPO.parent / "shared" / "data"

@@ -4,7 +4,7 @@
     python tools/generate_normal_urdf.py --mass-kg 60 --height-m 1.65 --out my.urdf
 
 The segment parameters are Dempster's via Winter (2009), carried in
-``amputee_gait.anthropometry`` and checked against ``../shared/data/`` by the tests.
+``amputee_gait.model.anthropometry`` and checked against ``../shared/data/`` by the tests.
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from amputee_gait.anthropometry import Subject
+from amputee_gait.model.anthropometry import Subject
 from amputee_gait.errors import AmputeeGaitError
-from amputee_gait.urdf_builder import build_normal_robot, write_urdf
+from amputee_gait.model.normal_urdf import build_normal_robot, write_urdf
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "urdf" / "normal.urdf"
 

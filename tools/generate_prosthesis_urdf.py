@@ -4,7 +4,7 @@
     python tools/generate_prosthesis_urdf.py --side left --pylon-length-m 0.40 \\
         --knee-unit-mass-kg 1.0 --damper-a-m 0.04 --out my_prosthesis.urdf
 
-Every field of ``amputee_gait.prosthesis_urdf.ProsthesisGeometry`` is a flag
+Every field of ``amputee_gait.model.prosthesis_urdf.ProsthesisGeometry`` is a flag
 (inertial parameters and the knee mechanism's attachment geometry); the result
 runs through ``amputee-gait compare --model FILE`` without code changes.
 """
@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from amputee_gait.errors import AmputeeGaitError
-from amputee_gait.prosthesis_urdf import ProsthesisGeometry, write_prosthesis_urdf
+from amputee_gait.model.prosthesis_urdf import ProsthesisGeometry, write_prosthesis_urdf
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -12,12 +12,12 @@ import timeit
 import numpy as np
 import pinocchio as pin
 
-from .controllers.pd_tracking import PDTrackingController
+from .control.pd_tracking import PDTrackingController
 from .io import load_gains
-from .model import load_model
-from .reference import load_reference
-from .simulation import SimulationOptions, Simulator
-from .walk import initial_state, simulate_walk
+from .model.gait_model import load_model
+from .gait.reference import load_reference
+from .dynamics.simulation import SimulationOptions, Simulator
+from .walking.walk import initial_state, simulate_walk
 
 
 def _best_us(func, number: int, repeat: int = 5) -> float:

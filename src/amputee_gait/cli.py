@@ -96,7 +96,7 @@ def _run_simulate(args) -> int:
 
 
 def _run_reproduce(args) -> int:
-    from .comparison import format_comparison
+    from .walking.comparison import format_comparison
     from .report import reproduce
 
     comparison = reproduce(args.out, cycles=args.cycles, from_scratch=args.from_scratch, workers=args.workers,
@@ -107,7 +107,7 @@ def _run_reproduce(args) -> int:
 
 
 def _run_compare(args) -> int:
-    from .comparison import format_comparison, run_comparison
+    from .walking.comparison import format_comparison, run_comparison
 
     comparison = run_comparison(args.out, models=args.model, prostheses=args.prosthesis, cycles=args.cycles,
                                 intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains)

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .controllers.pd_tracking import PDTrackingParameters
+from .control.pd_tracking import PDTrackingParameters
 from .errors import ConfigError
-from .events import GaitEvent
-from .simulation import SimulationResult
+from .dynamics.events import GaitEvent
+from .dynamics.simulation import SimulationResult
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 DEFAULT_GAINS = DATA_DIR / "default_gains.json"

@@ -16,10 +16,10 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
+from .walking.comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
 from .errors import ConfigError
 from .io import DATA_DIR, atomic_write_bytes
-from .prosthesis_walk import SHIPPED_PROSTHESES
+from .walking.prosthesis_walk import SHIPPED_PROSTHESES
 
 # A wheel carries the top-level jobs/ inside the package; a source checkout reads it where it is.
 _PACKAGE_JOBS = Path(__file__).resolve().parent / "jobs"
@@ -85,7 +85,7 @@ def reproduce(
     out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True
 ) -> dict:
     """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison."""
-    from .reference import load_reference
+    from .gait.reference import load_reference
     from .visualisation.figures import (
         convergence_figure,
         grf_figure,

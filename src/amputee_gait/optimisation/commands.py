@@ -20,7 +20,7 @@ COMMAND_KINDS = {
     "normal": "fit the PD tracking gains of the normal walk (paper sec. 2.1)",
     "prosthesis": "design the prosthetic knee and ankle coefficients (paper sec. 2.2)",
 }
-KNEE_KINDS = ("hydraulic", "elastic", "friction")  # as controllers.knee, without importing numba here
+KNEE_KINDS = ("hydraulic", "elastic", "friction")  # as control.knee, without importing numba here
 
 
 def add_optimise_parser(subparsers) -> argparse.ArgumentParser:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..controllers.pd_tracking import ACTUATED, HAT_MODES, PDGains, PDTrackingParameters
+from ..control.pd_tracking import ACTUATED, HAT_MODES, PDGains, PDTrackingParameters
 from ..errors import ConfigError
 from .problem import FreeParameter, free_to_dict, parse_free_parameters
 from .toml_tables import Table

@@ -40,7 +40,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..errors import ConfigError
-from . import analytic, normal, prosthesis
+from ..optimisation import analytic, normal, prosthesis
 from .problem import Problem
 from .toml_tables import Table
 

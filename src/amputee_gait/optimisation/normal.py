@@ -15,7 +15,7 @@ Job sections::
     cycles = 6                 # gait cycles simulated; the first is not scored
     dt_s = 5e-4                # RK4 step, s
 
-The cost runs :func:`~amputee_gait.walk.simulate_walk` and scores it with
+The cost runs :func:`~amputee_gait.walking.walk.simulate_walk` and scores it with
 :func:`~.walk_cost.walk_cost`; the best parameters are written as ``gains.json``,
 which ``amputee-gait simulate --gains`` reads.
 """
@@ -30,11 +30,11 @@ import numpy as np
 
 from ..errors import AmputeeGaitError, ConfigError
 from ..io import save_gains
-from ..model import GaitModel, load_model, shipped_models
-from ..reference import SHIPPED as SHIPPED_REFERENCES
-from ..reference import GaitReference, load_reference
-from ..simulation import SimulationOptions
-from ..walk import simulate_walk, walk_options
+from ..model.gait_model import GaitModel, load_model, shipped_models
+from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
+from ..gait.reference import GaitReference, load_reference
+from ..dynamics.simulation import SimulationOptions
+from ..walking.walk import simulate_walk, walk_options
 from .gain_parameters import GainParameterisation, parse_gain_parameters
 from .problem import Evaluation, FreeParameter
 from .toml_tables import Table

@@ -36,17 +36,17 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..controllers.amputee import INTACT_MODES
-from ..controllers.knee import KNEE_KINDS
-from ..controllers.prosthesis import ProsthesisParameters
+from ..control.amputee import INTACT_MODES
+from ..control.knee import KNEE_KINDS
+from ..control.prosthesis import ProsthesisParameters
 from ..errors import AmputeeGaitError, ConfigError
 from ..io import DEFAULT_GAINS, load_gains, write_json
-from ..model import GaitModel, shipped_models
-from ..prosthesis_urdf import load_prosthetic_model
-from ..prosthesis_walk import simulate_prosthesis
-from ..reference import SHIPPED as SHIPPED_REFERENCES
-from ..reference import GaitReference, load_reference
-from ..simulation import SimulationOptions
+from ..model.gait_model import GaitModel, shipped_models
+from ..model.prosthesis_urdf import load_prosthetic_model
+from ..walking.prosthesis_walk import simulate_prosthesis
+from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
+from ..gait.reference import GaitReference, load_reference
+from ..dynamics.simulation import SimulationOptions
 from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
 from .toml_tables import Table
 from .walk_cost import fall_penalty

@@ -5,7 +5,7 @@ All terms are in degrees, so they add up: ::
     cost = tracking_deg + fall_penalty_deg + w_effort * effort_rms_nm + w_residual * residual_hat_rms_nm
 
 * ``tracking_deg``: weighted mean, over the joints, of the stride-normalised RMS
-  angle error over the cycles after the first (:func:`~amputee_gait.metrics.compute_metrics`);
+  angle error over the cycles after the first (:func:`~amputee_gait.gait.metrics.compute_metrics`);
   ``hat`` is the RMS of the HAT pitch about its target over the same right
   strides. A joint without an analysed stride is left out of the mean (with 2
   cycles the left leg has none); with none at all the term is the fall penalty.
@@ -24,10 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..metrics import compute_metrics
-from ..model import LEG_JOINTS
-from ..reference import GaitReference
-from ..simulation import SimulationResult
+from ..gait.metrics import compute_metrics
+from ..model.gait_model import LEG_JOINTS
+from ..gait.reference import GaitReference
+from ..dynamics.simulation import SimulationResult
 from .toml_tables import Table
 
 WEIGHTED_JOINTS = LEG_JOINTS + ("hat",)

@@ -100,7 +100,7 @@ def run_replay(args) -> int:
 
 def run_plot(args) -> int:
     """Handler of ``plot``: write the run's figures and list them."""
-    from ..reference import load_reference
+    from ..gait.reference import load_reference
     from .figures import write_run_figures
     from .run_data import load_run
 

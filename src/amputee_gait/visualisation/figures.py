@@ -23,11 +23,11 @@ from matplotlib.figure import Figure
 
 from ..errors import ConfigError
 from ..io import atomic_write_bytes, read_json
-from ..metrics import GRAVITY_M_S2, JOINT_KINDS
-from ..model import GaitModel
-from ..reference import GaitReference, load_reference
-from ..simulation import SimulationResult
-from ..urdf_builder import SIDES
+from ..gait.metrics import GRAVITY_M_S2, JOINT_KINDS
+from ..model.gait_model import GaitModel
+from ..gait.reference import GaitReference, load_reference
+from ..dynamics.simulation import SimulationResult
+from ..model.normal_urdf import SIDES
 from .gait_cycles import PERCENT, CycleCurves, analysed_strides, cycle_curves
 from .kinematics import body_shape, model_coordinates, point_in_link, resample, segment_poses
 from .run_data import RunData

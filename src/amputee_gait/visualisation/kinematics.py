@@ -12,11 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..anthropometry import SEGMENTS as SEGMENT_FRACTIONS
+from ..model.anthropometry import SEGMENTS as SEGMENT_FRACTIONS
 from ..errors import ConfigError
-from ..model import CONTACT_FRAMES, GaitModel
-from ..simulation import SimulationResult
-from ..urdf_builder import SIDES
+from ..model.gait_model import CONTACT_FRAMES, GaitModel
+from ..dynamics.simulation import SimulationResult
+from ..model.normal_urdf import SIDES
 
 SEGMENT_LINKS = ("hat", *(f"{side}_{part}" for side in SIDES for part in ("thigh", "shank", "foot")))
 
@@ -90,7 +90,7 @@ class BodyShape:
     """Drawing dimensions of a biped, read off its model, metres.
 
     Link frames sit on their proximal joints and are aligned with the world when
-    all joint angles are zero (see ``urdf_builder``); lengths are along -z.
+    all joint angles are zero (see ``model.normal_urdf``); lengths are along -z.
 
     Attributes:
         hat_height_m: hip centre to shoulder (the HAT has no distal joint, so it is

@@ -28,8 +28,8 @@ from meshcat.animation import Animation, AnimationClip, AnimationTrack
 from meshcat.path import Path as MeshcatPath
 
 from ..errors import ConfigError
-from ..metrics import GRAVITY_M_S2
-from ..urdf_builder import SIDES
+from ..gait.metrics import GRAVITY_M_S2
+from ..model.normal_urdf import SIDES
 from .kinematics import (
     SEGMENT_LINKS,
     body_shape,

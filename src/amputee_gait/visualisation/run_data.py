@@ -8,8 +8,8 @@ from pathlib import Path
 
 from ..errors import ConfigError, ModelError
 from ..io import load_trajectory, read_json
-from ..model import GaitModel, load_model, shipped_models
-from ..simulation import SimulationResult
+from ..model.gait_model import GaitModel, load_model, shipped_models
+from ..dynamics.simulation import SimulationResult
 
 DEFAULT_MODEL = "normal"
 

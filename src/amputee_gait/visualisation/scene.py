@@ -7,7 +7,7 @@ and are drawn as prosthesis parts (a knee unit and a pylon for a shank, a block
 for a foot) whatever the style, so a prosthetic leg never looks like a human one.
 
 Geometry is given per link as parts ``(name, meshcat geometry, 4x4 transform in
-the link frame)``; link frames sit on the proximal joint (``urdf_builder``).
+the link frame)``; link frames sit on the proximal joint (``model.normal_urdf``).
 """
 
 from __future__ import annotations

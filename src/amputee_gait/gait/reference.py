@@ -37,9 +37,9 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .errors import GaitReferenceError
+from ..errors import GaitReferenceError
 
-DATA_DIR = Path(__file__).resolve().parent / "data"
+DATA_DIR = Path(__file__).resolve().parents[1] / "data"
 SHIPPED = {"winter1991": "reference_winter1991.json", "winter_a1": "reference_winter_a1.json"}
 JOINTS = ("hip", "knee", "ankle")
 SIDES = ("right", "left")

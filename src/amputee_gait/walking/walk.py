@@ -15,14 +15,14 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .contact import ContactParameters
-from .controllers.pd_tracking import PDTrackingController, PDTrackingParameters
-from .errors import ConfigError
-from .metrics import MIN_STRIDE_FRACTION
-from .model import CONTACT_FRAMES, GaitModel
-from .reference import GaitReference
-from .simulation import SimulationOptions, SimulationResult, Simulator
-from .urdf_builder import SIDES
+from ..dynamics.contact import ContactParameters
+from ..control.pd_tracking import PDTrackingController, PDTrackingParameters
+from ..errors import ConfigError
+from ..gait.metrics import MIN_STRIDE_FRACTION
+from ..model.gait_model import CONTACT_FRAMES, GaitModel
+from ..gait.reference import GaitReference
+from ..dynamics.simulation import SimulationOptions, SimulationResult, Simulator
+from ..model.normal_urdf import SIDES
 
 STARTS = ("stance_foot_fixed", "reference_speed")
 # Simulated time allowed per requested cycle: the walk's own stride may be
@@ -34,7 +34,7 @@ def walk_options(cycles: int, cycle_s: float, dt_s: float | None = None) -> Simu
     """Options for a walk of ``cycles`` gait cycles of about ``cycle_s`` each.
 
     It stops once the right foot has completed them (scuffs and bounces merged
-    as in :mod:`~amputee_gait.metrics`), with time to spare for a slower walk.
+    as in :mod:`~amputee_gait.gait.metrics`), with time to spare for a slower walk.
     """
     return SimulationOptions(
         dt_s=dt_s or SimulationOptions.dt_s,

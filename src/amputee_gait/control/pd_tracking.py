@@ -36,10 +36,10 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ConfigError, reject_unknown_keys
-from ..events import GaitEvent
-from ..model import GaitModel
-from ..reference import GaitReference
-from ..urdf_builder import SIDES
+from ..dynamics.events import GaitEvent
+from ..model.gait_model import GaitModel
+from ..gait.reference import GaitReference
+from ..model.normal_urdf import SIDES
 
 ACTUATED = ("right_hip", "right_knee", "right_ankle", "left_hip", "left_knee", "left_ankle", "hat")
 HAT_MODES = ("residual", "stance_hip")
@@ -168,7 +168,7 @@ def pd_torques(t, q, v, coeffs, params, out):
     """Eq. 4 torques into ``out`` (zeroed first); see the module docstring.
 
     Args:
-        coeffs: the reference's :meth:`~amputee_gait.reference.GaitReference.coefficient_array`.
+        coeffs: the reference's :meth:`~amputee_gait.gait.reference.GaitReference.coefficient_array`.
         params: the float vector laid out by the ``_P_*`` constants.
     """
     for i in range(out.shape[0]):
@@ -208,7 +208,7 @@ def pd_torques(t, q, v, coeffs, params, out):
 
 
 class PDTrackingController:
-    """The :class:`~amputee_gait.simulation.Controller` of the normal walk (eq. 4)."""
+    """The :class:`~amputee_gait.dynamics.simulation.Controller` of the normal walk (eq. 4)."""
 
     def __init__(self, gait_model: GaitModel, reference: GaitReference, parameters: PDTrackingParameters):
         self.parameters = parameters

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .urdf_builder import SIDES
+from ..model.normal_urdf import SIDES
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .reference import GaitReference
-from .simulation import SimulationResult
-from .urdf_builder import SIDES
+from ..dynamics.simulation import SimulationResult
+from ..model.normal_urdf import SIDES
 
 JOINT_KINDS = ("hip", "knee", "ankle")
 GRAVITY_M_S2 = 9.81

@@ -12,7 +12,7 @@ as in the normal walk, in one of two ways (``intact``):
   the model cannot stand, let alone walk.
 
 The prosthetic knee and ankle get only their passive torques
-(:class:`~amputee_gait.controllers.prosthesis.ProsthesisController`).
+(:class:`~amputee_gait.control.prosthesis.ProsthesisController`).
 """
 
 from __future__ import annotations
@@ -22,11 +22,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import ConfigError
-from ..events import GaitEvent
-from ..metrics import compute_metrics, stride_normalised
-from ..model import GaitModel
-from ..reference import GaitReference
-from ..simulation import SimulationResult
+from ..dynamics.events import GaitEvent
+from ..gait.metrics import compute_metrics, stride_normalised
+from ..model.gait_model import GaitModel
+from ..gait.reference import GaitReference
+from ..dynamics.simulation import SimulationResult
 from .pd_tracking import ACTUATED, PDGains, PDTrackingController, PDTrackingParameters
 from .prosthesis import ProsthesisController, ProsthesisParameters
 

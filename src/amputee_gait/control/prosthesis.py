@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from ..errors import ConfigError, reject_unknown_keys
-from ..model import GaitModel
+from ..model.gait_model import GaitModel
 from .knee import KNEE_KINDS, N_GEOMETRY, KneeGeometry, extension_stop_torque, knee_mechanism_torque
 
 # Layout of the kernel's parameter vector.

@@ -17,13 +17,13 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import ModelError
-from .urdf_builder import JOINT_AXES, N_CONTACTS, SIDES
+from ..errors import ModelError
+from .normal_urdf import JOINT_AXES, N_CONTACTS, SIDES
 
 # A wheel carries the top-level urdf/ inside the package; a source checkout
 # (editable install) reads it where it is.
-_PACKAGE_URDF_DIR = Path(__file__).resolve().parent / "urdf"
-URDF_DIR = _PACKAGE_URDF_DIR if _PACKAGE_URDF_DIR.is_dir() else Path(__file__).resolve().parents[2] / "urdf"
+_PACKAGE_URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
+URDF_DIR = _PACKAGE_URDF_DIR if _PACKAGE_URDF_DIR.is_dir() else Path(__file__).resolve().parents[3] / "urdf"
 ROOT_JOINTS = {
     "root_x": ("prismatic", (1.0, 0.0, 0.0)),
     "root_z": ("prismatic", (0.0, 0.0, 1.0)),

@@ -4,7 +4,7 @@ The paper's metric (section 3) is the mean absolute difference between the
 prosthetic knee flexion (and ankle angle) and the normal pattern over the gait
 cycle. Here the normal pattern is the reference (Winter's ensemble mean), the
 prosthetic joint is stride-normalised from the prosthetic foot's heel strikes,
-and the first stride is left out, as in :mod:`~amputee_gait.metrics`.
+and the first stride is left out, as in :mod:`~amputee_gait.gait.metrics`.
 """
 
 from __future__ import annotations
@@ -13,15 +13,15 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from .controllers.amputee import AmputeeController, TorqueProfile
-from .controllers.pd_tracking import PDTrackingParameters
-from .controllers.prosthesis import ProsthesisParameters
-from .errors import ConfigError
-from .io import DATA_DIR, load_gains, read_json
-from .metrics import GaitMetrics, compute_metrics
-from .model import GaitModel, load_model
-from .reference import GaitReference
-from .simulation import SimulationResult
+from ..control.amputee import AmputeeController, TorqueProfile
+from ..control.pd_tracking import PDTrackingParameters
+from ..control.prosthesis import ProsthesisParameters
+from ..errors import ConfigError
+from ..io import DATA_DIR, load_gains, read_json
+from ..gait.metrics import GaitMetrics, compute_metrics
+from ..model.gait_model import GaitModel, load_model
+from ..gait.reference import GaitReference
+from ..dynamics.simulation import SimulationResult
 from .walk import simulate_walk, simulate_with_controller, walk_options
 
 SHIPPED_PROSTHESES = {kind: DATA_DIR / f"prosthesis_{kind}.json" for kind in ("hydraulic", "elastic", "friction")}
@@ -37,7 +37,7 @@ class ProsthesisWalk:
 
     Attributes:
         result: the simulated walk.
-        metrics: gait metrics of every joint (see :class:`~amputee_gait.metrics.GaitMetrics`).
+        metrics: gait metrics of every joint (see :class:`~amputee_gait.gait.metrics.GaitMetrics`).
         side: the prosthetic leg.
         knee_mean_abs_diff_deg: prosthetic knee flexion vs normal, mean |difference|, deg.
         ankle_mean_abs_diff_deg: prosthetic ankle vs normal, mean |difference|, deg.

@@ -44,9 +44,9 @@ import yourdfpy
 from yourdfpy import urdf as U
 
 from .anthropometry import SEGMENTS
-from .errors import ModelError
-from .model import GaitModel, load_model, resolve_model_path
-from .urdf_builder import N_CONTACTS, SIDES
+from ..errors import ModelError
+from .gait_model import GaitModel, load_model, resolve_model_path
+from .normal_urdf import N_CONTACTS, SIDES
 
 PROSTHESIS_COLOUR = (0.15, 0.15, 0.15, 1.0)
 MECHANISM_FRAMES = (

@@ -47,8 +47,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ModelError
-from ..model import GaitModel
-from ..prosthesis_urdf import mechanism_frame_names
+from ..model.gait_model import GaitModel
+from ..model.prosthesis_urdf import mechanism_frame_names
 
 KNEE_KINDS = ("hydraulic", "elastic", "friction")
 
@@ -82,7 +82,7 @@ class KneeGeometry:
 
     @classmethod
     def from_model(cls, gait_model: GaitModel, side: str) -> KneeGeometry:
-        """Read the mechanism frames of the prosthetic ``side`` (see :mod:`~amputee_gait.prosthesis_urdf`)."""
+        """Read the mechanism frames of the prosthetic ``side`` (see :mod:`~amputee_gait.model.prosthesis_urdf`)."""
         model = gait_model.model
         knee = gait_model.joint_id(f"{side}_knee")
         hip = gait_model.joint_id(f"{side}_hip")

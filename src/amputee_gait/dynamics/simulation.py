@@ -26,11 +26,11 @@ import numpy as np
 import pinocchio as pin
 
 from .contact import ContactParameters, FeetContact, feet_contact
-from .errors import ConfigError
+from ..errors import ConfigError
 from .events import GaitEvent, GaitEventDetector
-from .model import GaitModel
+from ..model.gait_model import GaitModel
 from .pinocchio_views import placements_view, spatial_vectors_view
-from .urdf_builder import SIDES
+from ..model.normal_urdf import SIDES
 
 
 @numba.njit(cache=True)

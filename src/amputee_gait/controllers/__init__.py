@@ -1,1 +1,0 @@
-"""Joint torque laws: PD tracking (eq. 4) and, for the prosthesis, passive mechanisms."""

@@ -1,0 +1,1 @@
+"""What a walk is compared with: reference gait curves and gait-lab metrics."""
