@@ -84,7 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _run_simulate(args) -> int:
-    from .runs import format_summary, run_normal_walk
+    from .walking.runs import format_summary, run_normal_walk
 
     summary = run_normal_walk(
         out_dir=args.out, model=args.model, gains=args.gains, reference=args.reference,

@@ -23,7 +23,7 @@ from .prosthesis_walk import (
     simulate_prosthesis,
 )
 from ..gait.reference import load_reference
-from ..runs import format_number, progress_bar
+from .runs import format_number, progress_bar
 from .walk import simulate_walk, walk_options
 
 DEFAULT_PROSTHETIC_MODEL = "transfemoral"

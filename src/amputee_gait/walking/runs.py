@@ -7,12 +7,12 @@ from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
 
-from . import __version__
-from .io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
-from .gait.metrics import compute_metrics
-from .model.gait_model import load_model
-from .gait.reference import load_reference
-from .walking.walk import simulate_walk, walk_options
+from .. import __version__
+from ..io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
+from ..gait.metrics import compute_metrics
+from ..model.gait_model import load_model
+from ..gait.reference import load_reference
+from .walk import simulate_walk, walk_options
 
 
 def run_normal_walk(
