@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from amputee_gait.model.gait_model import load_model
 from amputee_gait.gait.reference import load_reference
+from amputee_gait.model.gait_model import load_model
 
 
 @pytest.fixture(scope="session")

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import pytest
 
+from amputee_gait.errors import ModelError
 from amputee_gait.model import anthropometry as A
 from amputee_gait.model.anthropometry import Subject
-from amputee_gait.errors import ModelError
 from amputee_gait.model.gait_model import load_model
 from amputee_gait.model.normal_urdf import TINY_MASS_KG, build_normal_robot, write_urdf
 

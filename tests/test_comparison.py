@@ -10,7 +10,7 @@ import pytest
 
 from amputee_gait.cli import main
 from amputee_gait.control.prosthesis import ProsthesisParameters
-from amputee_gait.model.prosthesis_urdf import load_prosthetic_model
+from amputee_gait.model.prosthetic_model import load_prosthetic_model
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -19,8 +19,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.model.gait_model import LEG_JOINTS, ROOT_JOINTS
-from amputee_gait.model.normal_urdf import SIDES
+from amputee_gait.conventions import LEG_JOINTS, SIDES
+from amputee_gait.model.gait_model import ROOT_JOINTS
 
 N_STATES = 20
 GRAVITY = np.array([0.0, 0.0, -9.81])

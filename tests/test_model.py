@@ -11,10 +11,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.model.anthropometry import Subject
+from amputee_gait.conventions import CONTACT_FRAMES, LEG_JOINTS, SIDES
 from amputee_gait.errors import AmputeeGaitError, ModelError
-from amputee_gait.model.gait_model import CONTACT_FRAMES, LEG_JOINTS, ROOT_JOINTS, load_model, shipped_models
-from amputee_gait.model.normal_urdf import SIDES, contact_frame_positions
+from amputee_gait.model.anthropometry import Subject
+from amputee_gait.model.gait_model import ROOT_JOINTS, load_model, shipped_models
+from amputee_gait.model.normal_urdf import contact_frame_positions
 
 REPO = Path(__file__).resolve().parents[1]
 NORMAL_URDF = REPO / "urdf" / "normal.urdf"

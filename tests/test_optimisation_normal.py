@@ -16,14 +16,15 @@ import numpy as np
 import pytest
 
 from amputee_gait.cli import main as cli_main
+from amputee_gait.control.gains_file import load_gains
+from amputee_gait.conventions import LEG_JOINTS
+from amputee_gait.dynamics.simulation import SimulationResult
 from amputee_gait.errors import ConfigError
-from amputee_gait.io import load_gains
-from amputee_gait.model.gait_model import LEG_JOINTS, load_model
+from amputee_gait.gait.reference import load_reference
+from amputee_gait.model.gait_model import load_model
 from amputee_gait.optimisation.commands import add_optimise_parser
 from amputee_gait.optimisation.jobs import load_job
 from amputee_gait.optimisation.walk_cost import WalkCostWeights, walk_cost
-from amputee_gait.gait.reference import load_reference
-from amputee_gait.dynamics.simulation import SimulationResult
 
 # 2 free gains, population 5, 3 generations, 4 refinement steps: about 24 walks of 2 cycles.
 TINY_JOB = textwrap.dedent("""\

@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
+from amputee_gait.control.gains_file import load_gains
 from amputee_gait.control.pd_tracking import ACTUATED, PDGains, PDTrackingController, PDTrackingParameters
-from amputee_gait.errors import ConfigError
 from amputee_gait.dynamics.events import GaitEvent
-from amputee_gait.io import load_gains
-from amputee_gait.gait.metrics import compute_metrics
 from amputee_gait.dynamics.simulation import SimulationOptions
+from amputee_gait.errors import ConfigError
+from amputee_gait.gait.metrics import compute_metrics
 from amputee_gait.walking.walk import simulate_walk
 
 K = (1100.0, 1200.0, 1300.0, 2100.0, 2200.0, 2300.0, 5000.0)

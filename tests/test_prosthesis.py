@@ -11,6 +11,7 @@ import pinocchio as pin
 import pytest
 
 from amputee_gait.control.amputee import AmputeeController
+from amputee_gait.control.gains_file import load_gains
 from amputee_gait.control.knee import (
     KneeGeometry,
     damper_length,
@@ -19,11 +20,11 @@ from amputee_gait.control.knee import (
     spring_length,
 )
 from amputee_gait.control.prosthesis import ProsthesisParameters, StanceSwitch
-from amputee_gait.errors import ConfigError, ModelError
-from amputee_gait.io import load_gains
-from amputee_gait.model.prosthesis_urdf import ProsthesisGeometry, load_prosthetic_model
-from amputee_gait.gait.reference import load_reference
 from amputee_gait.dynamics.simulation import SimulationOptions, Simulator
+from amputee_gait.errors import ConfigError, ModelError
+from amputee_gait.gait.reference import load_reference
+from amputee_gait.model.prosthesis_urdf import ProsthesisGeometry
+from amputee_gait.model.prosthetic_model import load_prosthetic_model
 from amputee_gait.walking.walk import simulate_with_controller
 
 ROOT = Path(__file__).resolve().parents[1]

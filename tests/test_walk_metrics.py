@@ -8,10 +8,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from amputee_gait.conventions import CONTACT_FRAMES
 from amputee_gait.dynamics.events import GaitEvent
-from amputee_gait.gait.metrics import compute_metrics
-from amputee_gait.model.gait_model import CONTACT_FRAMES
 from amputee_gait.dynamics.simulation import SimulationResult
+from amputee_gait.gait.metrics import compute_metrics
 from amputee_gait.walking.walk import initial_state
 
 

@@ -13,8 +13,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from amputee_gait.model.anthropometry import Subject
 from amputee_gait.errors import AmputeeGaitError
+from amputee_gait.model.anthropometry import Subject
 from amputee_gait.model.normal_urdf import build_normal_robot, write_urdf
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "urdf" / "normal.urdf"

@@ -12,11 +12,11 @@ import timeit
 import numpy as np
 import pinocchio as pin
 
+from .control.gains_file import load_gains
 from .control.pd_tracking import PDTrackingController
-from .io import load_gains
-from .model.gait_model import load_model
-from .gait.reference import load_reference
 from .dynamics.simulation import SimulationOptions, Simulator
+from .gait.reference import load_reference
+from .model.gait_model import load_model
 from .walking.walk import initial_state, simulate_walk
 
 

@@ -96,8 +96,8 @@ def _run_simulate(args) -> int:
 
 
 def _run_reproduce(args) -> int:
-    from .walking.comparison import format_comparison
     from .report import reproduce
+    from .walking.comparison import format_comparison
 
     comparison = reproduce(args.out, cycles=args.cycles, from_scratch=args.from_scratch, workers=args.workers,
                            show_progress=not args.quiet)

@@ -16,9 +16,9 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .walking.comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
 from .errors import ConfigError
 from .io import DATA_DIR, atomic_write_bytes
+from .walking.comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
 from .walking.prosthesis_walk import SHIPPED_PROSTHESES
 
 # A wheel carries the top-level jobs/ inside the package; a source checkout reads it where it is.

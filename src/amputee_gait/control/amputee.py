@@ -21,17 +21,15 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..conventions import LEG_JOINTS
 from ..dynamics.events import GaitEvent
-from ..gait.metrics import compute_metrics, stride_normalised
-from ..model.gait_model import GaitModel
+from ..errors import ConfigError
 from ..gait.reference import GaitReference
-from ..dynamics.simulation import SimulationResult
+from ..model.gait_model import GaitModel
 from .pd_tracking import ACTUATED, PDGains, PDTrackingController, PDTrackingParameters
 from .prosthesis import ProsthesisController, ProsthesisParameters
 
 INTACT_MODES = ("pd", "replay")
-LEG_JOINTS = ACTUATED[:6]
 
 
 def without_prosthetic_actuators(parameters: PDTrackingParameters, side: str) -> PDTrackingParameters:
@@ -61,21 +59,6 @@ class TorqueProfile:
     percent: np.ndarray
     torques_nm: dict[str, np.ndarray]
     stride_s: float
-
-    @classmethod
-    def from_walk(cls, result: SimulationResult, reference: GaitReference, body_mass_kg: float) -> TorqueProfile:
-        """Average the leg torques of a normal walk over its analysed strides."""
-        metrics = compute_metrics(result, reference, body_mass_kg)
-        torques = {}
-        for joint in LEG_JOINTS:
-            side = joint.split("_")[0]
-            strides = metrics.strides[side][1:]
-            if not strides:
-                raise ConfigError("the normal walk has no complete stride after the first to take torques from")
-            column = result.tau[:, result.column(joint)]
-            torques[joint] = np.mean([stride_normalised(result, column, a, b) for a, b in strides], axis=0)
-        right = metrics.strides["right"][1:]
-        return cls(np.linspace(0.0, 1.0, 101), torques, float(np.mean([b - a for a, b in right])))
 
     def torque(self, joint: str, phase: float) -> float:
         """Torque of ``joint`` at ``phase`` (cycles) of its own leg's cycle, periodic."""

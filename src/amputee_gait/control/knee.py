@@ -48,7 +48,7 @@ import pinocchio as pin
 
 from ..errors import ModelError
 from ..model.gait_model import GaitModel
-from ..model.prosthesis_urdf import mechanism_frame_names
+from ..model.prosthetic_model import mechanism_frame_names
 
 KNEE_KINDS = ("hydraulic", "elastic", "friction")
 

@@ -35,13 +35,13 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ConfigError, reject_unknown_keys
+from ..conventions import LEG_JOINTS, SIDES
 from ..dynamics.events import GaitEvent
-from ..model.gait_model import GaitModel
+from ..errors import ConfigError, reject_unknown_keys
 from ..gait.reference import GaitReference
-from ..model.normal_urdf import SIDES
+from ..model.gait_model import GaitModel
 
-ACTUATED = ("right_hip", "right_knee", "right_ankle", "left_hip", "left_knee", "left_ankle", "hat")
+ACTUATED = (*LEG_JOINTS, "hat")
 HAT_MODES = ("residual", "stance_hip")
 SWING_WINDOW = (0.6, 1.0)
 
@@ -221,7 +221,7 @@ class PDTrackingController:
         self._p = np.zeros(_N_P)
         self._p[_P_K : _P_K + 7] = parameters.gains.stiffness_nm_per_rad
         self._p[_P_C : _P_C + 7] = parameters.gains.damping_nm_s_per_rad
-        self._p[_P_IDX : _P_IDX + 7] = [gait_model.q_index(j) for j in ACTUATED[:6]] + [
+        self._p[_P_IDX : _P_IDX + 7] = [gait_model.q_index(j) for j in LEG_JOINTS] + [
             gait_model.q_index("root_pitch")
         ]
         self._p[_P_CYCLE] = parameters.cycle_s or reference.cycle_s

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..model.normal_urdf import SIDES
+from ..conventions import SIDES
 
 
 @dataclass(frozen=True)

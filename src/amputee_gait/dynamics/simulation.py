@@ -25,12 +25,12 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from .contact import ContactParameters, FeetContact, feet_contact
+from ..conventions import SIDES
 from ..errors import ConfigError
-from .events import GaitEvent, GaitEventDetector
 from ..model.gait_model import GaitModel
+from .contact import ContactParameters, FeetContact, feet_contact
+from .events import GaitEvent, GaitEventDetector
 from .pinocchio_views import placements_view, spatial_vectors_view
-from ..model.normal_urdf import SIDES
 
 
 @numba.njit(cache=True)

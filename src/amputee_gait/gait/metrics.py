@@ -15,11 +15,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .reference import GaitReference
+from ..conventions import JOINT_KINDS, SIDES
 from ..dynamics.simulation import SimulationResult
-from ..model.normal_urdf import SIDES
+from .reference import GaitReference
 
-JOINT_KINDS = ("hip", "knee", "ankle")
 GRAVITY_M_S2 = 9.81
 # A heel strike closer than this fraction of the reference cycle to the previous
 # one of the same foot is a bounce of the same contact, not a new stride.

@@ -37,12 +37,11 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..conventions import JOINT_KINDS, SIDES
 from ..errors import GaitReferenceError
 
 DATA_DIR = Path(__file__).resolve().parents[1] / "data"
 SHIPPED = {"winter1991": "reference_winter1991.json", "winter_a1": "reference_winter_a1.json"}
-JOINTS = ("hip", "knee", "ankle")
-SIDES = ("right", "left")
 
 # File column -> (GaitReference attribute, key, unit in the file).
 COLUMNS = {
@@ -390,15 +389,15 @@ class GaitReference:
     _coefficients: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if set(self.joints) != set(JOINTS):
-            raise ValueError(f"GaitReference needs joint curves {JOINTS}, got {tuple(self.joints)}")
+        if set(self.joints) != set(JOINT_KINDS):
+            raise ValueError(f"GaitReference needs joint curves {JOINT_KINDS}, got {tuple(self.joints)}")
         if not (math.isfinite(self.cycle_s) and self.cycle_s > 0.0):
             raise ValueError(f"cycle_s must be a positive duration in s, got {self.cycle_s!r}")
         for name in ("joints", "sd", "grf", "fit_errors"):
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
-        n = max(self.joints[j].n_harmonics for j in JOINTS)
-        coefficients = np.zeros((len(JOINTS), 1 + 2 * n))
-        for row, joint in enumerate(JOINTS):
+        n = max(self.joints[j].n_harmonics for j in JOINT_KINDS)
+        coefficients = np.zeros((len(JOINT_KINDS), 1 + 2 * n))
+        for row, joint in enumerate(JOINT_KINDS):
             curve = self.joints[joint]
             coefficients[row, 0] = curve.a0
             coefficients[row, 1 : 1 + curve.n_harmonics] = curve.a

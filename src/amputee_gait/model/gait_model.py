@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ..conventions import CONTACT_FRAMES, N_CONTACTS, SIDES
 from ..errors import ModelError
-from .normal_urdf import JOINT_AXES, N_CONTACTS, SIDES
+from .normal_urdf import JOINT_AXES
 
 # A wheel carries the top-level urdf/ inside the package; a source checkout
 # (editable install) reads it where it is.
@@ -29,12 +30,10 @@ ROOT_JOINTS = {
     "root_z": ("prismatic", (0.0, 0.0, 1.0)),
     "root_pitch": ("revolute", (0.0, 1.0, 0.0)),
 }
-LEG_JOINTS = tuple(f"{side}_{kind}" for side in SIDES for kind in ("hip", "knee", "ankle"))
 EXPECTED_JOINTS = {
     **ROOT_JOINTS,
     **{f"{side}_{kind}": ("revolute", JOINT_AXES[kind]) for side in SIDES for kind in JOINT_AXES},
 }
-CONTACT_FRAMES = {side: tuple(f"{side}_foot_contact_{i}" for i in range(N_CONTACTS)) for side in SIDES}
 
 
 def shipped_models() -> dict[str, Path]:

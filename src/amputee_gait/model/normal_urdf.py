@@ -18,11 +18,10 @@ import numpy as np
 import yourdfpy
 from yourdfpy import urdf as U
 
+from ..conventions import N_CONTACTS, SIDES
 from .anthropometry import HEEL_BEHIND_ANKLE_FRAC, Subject
 
-SIDES = ("right", "left")
 JOINT_AXES = {"hip": (0.0, -1.0, 0.0), "knee": (0.0, 1.0, 0.0), "ankle": (0.0, -1.0, 0.0)}
-N_CONTACTS = 5
 # Small enough not to matter (1e-6 of the body mass), large enough that MuJoCo
 # accepts the intermediate root bodies as moving bodies.
 TINY_MASS_KG = 1e-4

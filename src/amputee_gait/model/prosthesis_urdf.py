@@ -43,20 +43,11 @@ import numpy as np
 import yourdfpy
 from yourdfpy import urdf as U
 
-from .anthropometry import SEGMENTS
+from ..conventions import N_CONTACTS, SIDES
 from ..errors import ModelError
-from .gait_model import GaitModel, load_model, resolve_model_path
-from .normal_urdf import N_CONTACTS, SIDES
+from .anthropometry import SEGMENTS
 
 PROSTHESIS_COLOUR = (0.15, 0.15, 0.15, 1.0)
-MECHANISM_FRAMES = (
-    "knee_damper_upper", "knee_damper_lower", "knee_crank_pin", "knee_slider_rest", "knee_spring_seat",
-)
-
-
-def mechanism_frame_names(side: str) -> tuple[str, ...]:
-    """The mechanism frames a prosthetic model on ``side`` must have."""
-    return tuple(f"{side}_{name}" for name in MECHANISM_FRAMES)
 
 
 @dataclass(frozen=True)
@@ -190,21 +181,3 @@ def write_prosthesis_urdf(base_urdf: Path, out: Path, geometry: ProsthesisGeomet
     """Write the transfemoral variant of ``base_urdf`` to ``out``."""
     robot = build_prosthesis_robot(base_urdf, geometry)
     yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml_file(str(out))
-
-
-
-def load_prosthetic_model(model) -> tuple[GaitModel, str]:
-    """Load a transfemoral model (shipped name or URDF path) and find its prosthetic side.
-
-    The side is the one whose knee mechanism frames the file carries; the frames
-    are then validated like every other required element.
-    """
-    path = resolve_model_path(model)
-    text = path.read_text(encoding="utf-8", errors="replace")
-    sides = [side for side in SIDES if f'"{side}_knee_damper_upper"' in text]
-    if len(sides) != 1:
-        raise ModelError(
-            f"{path}: a prosthetic model needs the knee mechanism frames of exactly one leg "
-            f"({', '.join(MECHANISM_FRAMES)}); generate one with tools/generate_prosthesis_urdf.py"
-        )
-    return load_model(path, required_links=mechanism_frame_names(sides[0])), sides[0]

@@ -19,32 +19,19 @@ from __future__ import annotations
 
 import fcntl
 import json
-import math
 import os
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import ConfigError
+from ..io import json_safe
 from .problem import Evaluation
 
 
 def vector_key(x) -> str:
     """The cache key of a parameter vector: its float64 bytes, in hex."""
     return np.asarray(x, dtype=np.float64).tobytes().hex()
-
-
-def _json_safe(value):
-    """NaN and infinities become null, so every line is strict JSON."""
-    if isinstance(value, dict):
-        return {str(k): _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
 
 
 class EvaluationLog:
@@ -108,7 +95,7 @@ class EvaluationLog:
             "x": np.asarray(x, dtype=np.float64).tolist(),
             "cost": evaluation.cost,
             "wall_time_s": evaluation.wall_time_s,
-            "metrics": _json_safe(evaluation.metrics),
+            "metrics": json_safe(evaluation.metrics),
         }
         self._file.write((json.dumps(entry, allow_nan=False) + "\n").encode("utf-8"))
         self._file.flush()

@@ -24,17 +24,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control.pd_tracking import ACTUATED, HAT_MODES, PDGains, PDTrackingParameters
+from ..conventions import JOINT_KINDS
 from ..errors import ConfigError
 from .problem import FreeParameter, free_to_dict, parse_free_parameters
 from .toml_tables import Table
 
-LEG_KINDS = ("hip", "knee", "ankle")
 SCALAR_SLOTS = (
     "swing_extra_hip_rad", "swing_extra_knee_rad", "swing_extra_ankle_rad",
     "hat_pitch_target_rad", "balance_velocity_gain_rad_s_per_m", "balance_nominal_speed_m_s", "cycle_s",
 )
 SLOTS = tuple(f"{g}_{joint}" for g in "kc" for joint in ACTUATED) + SCALAR_SLOTS
-TIES = {f"{g}_{kind}": (f"{g}_right_{kind}", f"{g}_left_{kind}") for g in "kc" for kind in LEG_KINDS}
+TIES = {f"{g}_{kind}": (f"{g}_right_{kind}", f"{g}_left_{kind}") for g in "kc" for kind in JOINT_KINDS}
 PARAMETER_NAMES = tuple(TIES) + SLOTS
 
 
@@ -50,7 +50,7 @@ def _default_slots() -> dict[str, float]:
     for i, joint in enumerate(ACTUATED):
         values[f"k_{joint}"] = d.gains.stiffness_nm_per_rad[i]
         values[f"c_{joint}"] = d.gains.damping_nm_s_per_rad[i]
-    for kind, value in zip(LEG_KINDS, d.swing_extra_rad):
+    for kind, value in zip(JOINT_KINDS, d.swing_extra_rad):
         values[f"swing_extra_{kind}_rad"] = value
     for name in ("hat_pitch_target_rad", "balance_velocity_gain_rad_s_per_m", "balance_nominal_speed_m_s"):
         values[name] = getattr(d, name)
@@ -86,7 +86,7 @@ class GainParameterisation:
             ),
             hat_mode=self.hat_mode,
             hat_pitch_target_rad=values["hat_pitch_target_rad"],
-            swing_extra_rad=tuple(values[f"swing_extra_{kind}_rad"] for kind in LEG_KINDS),
+            swing_extra_rad=tuple(values[f"swing_extra_{kind}_rad"] for kind in JOINT_KINDS),
             phase_reset=self.phase_reset,
             balance_velocity_gain_rad_s_per_m=values["balance_velocity_gain_rad_s_per_m"],
             balance_nominal_speed_m_s=values["balance_nominal_speed_m_s"],

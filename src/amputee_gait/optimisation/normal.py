@@ -28,12 +28,12 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..control.gains_file import save_gains
+from ..dynamics.simulation import SimulationOptions
 from ..errors import AmputeeGaitError, ConfigError
-from ..io import save_gains
-from ..model.gait_model import GaitModel, load_model, shipped_models
 from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
 from ..gait.reference import GaitReference, load_reference
-from ..dynamics.simulation import SimulationOptions
+from ..model.gait_model import GaitModel, load_model, shipped_models
 from ..walking.walk import simulate_walk, walk_options
 from .gain_parameters import GainParameterisation, parse_gain_parameters
 from .problem import Evaluation, FreeParameter

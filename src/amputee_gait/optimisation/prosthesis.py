@@ -37,16 +37,17 @@ from typing import ClassVar
 import numpy as np
 
 from ..control.amputee import INTACT_MODES
+from ..control.gains_file import DEFAULT_GAINS, load_gains
 from ..control.knee import KNEE_KINDS
 from ..control.prosthesis import ProsthesisParameters
+from ..dynamics.simulation import SimulationOptions
 from ..errors import AmputeeGaitError, ConfigError
-from ..io import DEFAULT_GAINS, load_gains, write_json
-from ..model.gait_model import GaitModel, shipped_models
-from ..model.prosthesis_urdf import load_prosthetic_model
-from ..walking.prosthesis_walk import simulate_prosthesis
 from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
 from ..gait.reference import GaitReference, load_reference
-from ..dynamics.simulation import SimulationOptions
+from ..io import write_json
+from ..model.gait_model import GaitModel, shipped_models
+from ..model.prosthetic_model import load_prosthetic_model
+from ..walking.prosthesis_walk import simulate_prosthesis
 from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
 from .toml_tables import Table
 from .walk_cost import fall_penalty

@@ -24,14 +24,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..gait.metrics import compute_metrics
-from ..model.gait_model import LEG_JOINTS
-from ..gait.reference import GaitReference
+from ..conventions import JOINT_KINDS, LEG_JOINTS
 from ..dynamics.simulation import SimulationResult
+from ..gait.metrics import compute_metrics
+from ..gait.reference import GaitReference
 from .toml_tables import Table
 
 WEIGHTED_JOINTS = LEG_JOINTS + ("hat",)
-TIED_WEIGHTS = {kind: (f"right_{kind}", f"left_{kind}") for kind in ("hip", "knee", "ankle")}
+TIED_WEIGHTS = {kind: (f"right_{kind}", f"left_{kind}") for kind in JOINT_KINDS}
 
 
 @dataclass(frozen=True)

@@ -21,13 +21,13 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
-from ..errors import ConfigError
-from ..io import atomic_write_bytes, read_json
-from ..gait.metrics import GRAVITY_M_S2, JOINT_KINDS
-from ..model.gait_model import GaitModel
-from ..gait.reference import GaitReference, load_reference
+from ..conventions import JOINT_KINDS, SIDES
 from ..dynamics.simulation import SimulationResult
-from ..model.normal_urdf import SIDES
+from ..errors import ConfigError
+from ..gait.metrics import GRAVITY_M_S2
+from ..gait.reference import GaitReference, load_reference
+from ..io import atomic_write_bytes, read_json
+from ..model.gait_model import GaitModel
 from .gait_cycles import PERCENT, CycleCurves, analysed_strides, cycle_curves
 from .kinematics import body_shape, model_coordinates, point_in_link, resample, segment_poses
 from .run_data import RunData

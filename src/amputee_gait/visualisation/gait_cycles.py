@@ -11,10 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..conventions import SIDES
+from ..dynamics.simulation import SimulationResult
 from ..gait.metrics import N_PERCENT, compute_metrics, stride_normalised
 from ..gait.reference import GaitReference
-from ..dynamics.simulation import SimulationResult
-from ..model.normal_urdf import SIDES
 
 PERCENT = np.linspace(0.0, 100.0, N_PERCENT)
 

@@ -12,11 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..model.anthropometry import SEGMENTS as SEGMENT_FRACTIONS
-from ..errors import ConfigError
-from ..model.gait_model import CONTACT_FRAMES, GaitModel
+from ..conventions import CONTACT_FRAMES, SIDES
 from ..dynamics.simulation import SimulationResult
-from ..model.normal_urdf import SIDES
+from ..errors import ConfigError
+from ..model.anthropometry import SEGMENTS as SEGMENT_FRACTIONS
+from ..model.gait_model import GaitModel
 
 SEGMENT_LINKS = ("hat", *(f"{side}_{part}" for side in SIDES for part in ("thigh", "shank", "foot")))
 

@@ -27,9 +27,9 @@ from meshcat import geometry as g
 from meshcat.animation import Animation, AnimationClip, AnimationTrack
 from meshcat.path import Path as MeshcatPath
 
+from ..conventions import SIDES
 from ..errors import ConfigError
 from ..gait.metrics import GRAVITY_M_S2
-from ..model.normal_urdf import SIDES
 from .kinematics import (
     SEGMENT_LINKS,
     body_shape,

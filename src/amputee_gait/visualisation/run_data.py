@@ -6,10 +6,11 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import ConfigError, ModelError
-from ..io import load_trajectory, read_json
-from ..model.gait_model import GaitModel, load_model, shipped_models
 from ..dynamics.simulation import SimulationResult
+from ..dynamics.trajectory_file import load_trajectory
+from ..errors import ConfigError, ModelError
+from ..io import read_json
+from ..model.gait_model import GaitModel, load_model, shipped_models
 
 DEFAULT_MODEL = "normal"
 

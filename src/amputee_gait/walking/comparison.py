@@ -11,10 +11,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import __version__
-from ..io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
+from ..control.gains_file import DEFAULT_GAINS, load_gains
+from ..dynamics.trajectory_file import save_trajectory
 from ..gait.metrics import compute_metrics
+from ..gait.reference import load_reference
+from ..io import write_json
 from ..model.gait_model import load_model
-from ..model.prosthesis_urdf import load_prosthetic_model
+from ..model.prosthetic_model import load_prosthetic_model
 from .prosthesis_walk import (
     PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
     PAPER_KNEE_MEAN_ABS_DIFF_DEG,
@@ -22,7 +25,6 @@ from .prosthesis_walk import (
     load_prosthesis_parameters,
     simulate_prosthesis,
 )
-from ..gait.reference import load_reference
 from .runs import format_number, progress_bar
 from .walk import simulate_walk, walk_options
 

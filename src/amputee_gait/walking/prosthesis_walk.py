@@ -13,15 +13,19 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
+import numpy as np
+
 from ..control.amputee import AmputeeController, TorqueProfile
+from ..control.gains_file import DEFAULT_GAINS, load_gains
 from ..control.pd_tracking import PDTrackingParameters
 from ..control.prosthesis import ProsthesisParameters
-from ..errors import ConfigError
-from ..io import DATA_DIR, load_gains, read_json
-from ..gait.metrics import GaitMetrics, compute_metrics
-from ..model.gait_model import GaitModel, load_model
-from ..gait.reference import GaitReference
+from ..conventions import LEG_JOINTS
 from ..dynamics.simulation import SimulationResult
+from ..errors import ConfigError
+from ..gait.metrics import GaitMetrics, compute_metrics, stride_normalised
+from ..gait.reference import GaitReference
+from ..io import DATA_DIR, read_json
+from ..model.gait_model import GaitModel, load_model
 from .walk import simulate_walk, simulate_with_controller, walk_options
 
 SHIPPED_PROSTHESES = {kind: DATA_DIR / f"prosthesis_{kind}.json" for kind in ("hydraulic", "elastic", "friction")}
@@ -56,6 +60,21 @@ class ProsthesisWalk:
         return self.metrics.mean_abs_error_deg[f"{self.side}_ankle"]
 
 
+def torque_profile_of(result: SimulationResult, reference: GaitReference, body_mass_kg: float) -> TorqueProfile:
+    """Average the leg torques of a normal walk over its analysed strides."""
+    metrics = compute_metrics(result, reference, body_mass_kg)
+    torques = {}
+    for joint in LEG_JOINTS:
+        side = joint.split("_")[0]
+        strides = metrics.strides[side][1:]
+        if not strides:
+            raise ConfigError("the normal walk has no complete stride after the first to take torques from")
+        column = result.tau[:, result.column(joint)]
+        torques[joint] = np.mean([stride_normalised(result, column, a, b) for a, b in strides], axis=0)
+    right = metrics.strides["right"][1:]
+    return TorqueProfile(np.linspace(0.0, 1.0, 101), torques, float(np.mean([b - a for a, b in right])))
+
+
 @lru_cache(maxsize=4)
 def normal_torque_profile(normal_gains_path: str, reference: GaitReference) -> TorqueProfile:
     """Torques of the normal walk under the given gains, averaged over its strides (cached)."""
@@ -65,7 +84,7 @@ def normal_torque_profile(normal_gains_path: str, reference: GaitReference) -> T
     result = simulate_walk(gait_model, reference, params, options)
     if result.fell:
         raise ConfigError(f"the normal walk under {normal_gains_path} fails ({result.reason}); no torques to replay")
-    return TorqueProfile.from_walk(result, reference, gait_model.total_mass_kg)
+    return torque_profile_of(result, reference, gait_model.total_mass_kg)
 
 
 def simulate_prosthesis(
@@ -80,7 +99,7 @@ def simulate_prosthesis(
     progress=None,
 ) -> ProsthesisWalk:
     """Simulate ``cycles`` gait cycles of the amputee walk and measure it."""
-    gains_path = Path(normal_gains) if normal_gains is not None else DATA_DIR / "default_gains.json"
+    gains_path = Path(normal_gains) if normal_gains is not None else DEFAULT_GAINS
     normal: PDTrackingParameters = load_gains(gains_path)
     profile = normal_torque_profile(str(gains_path), reference) if intact == "replay" else None
     controller = AmputeeController(gait_model, reference, normal, prosthesis, side=side, intact=intact,

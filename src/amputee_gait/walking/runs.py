@@ -8,10 +8,12 @@ from dataclasses import asdict
 from pathlib import Path
 
 from .. import __version__
-from ..io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
+from ..control.gains_file import DEFAULT_GAINS, load_gains
+from ..dynamics.trajectory_file import save_trajectory
 from ..gait.metrics import compute_metrics
-from ..model.gait_model import load_model
 from ..gait.reference import load_reference
+from ..io import write_json
+from ..model.gait_model import load_model
 from .walk import simulate_walk, walk_options
 
 

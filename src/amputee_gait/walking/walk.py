@@ -15,14 +15,14 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..dynamics.contact import ContactParameters
 from ..control.pd_tracking import PDTrackingController, PDTrackingParameters
+from ..conventions import CONTACT_FRAMES, SIDES
+from ..dynamics.contact import ContactParameters
+from ..dynamics.simulation import SimulationOptions, SimulationResult, Simulator
 from ..errors import ConfigError
 from ..gait.metrics import MIN_STRIDE_FRACTION
-from ..model.gait_model import CONTACT_FRAMES, GaitModel
 from ..gait.reference import GaitReference
-from ..dynamics.simulation import SimulationOptions, SimulationResult, Simulator
-from ..model.normal_urdf import SIDES
+from ..model.gait_model import GaitModel
 
 STARTS = ("stance_foot_fixed", "reference_speed")
 # Simulated time allowed per requested cycle: the walk's own stride may be
