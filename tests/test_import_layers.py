@@ -16,7 +16,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "amputee_gait"
 
 LAYERS = (
-    ("errors", "conventions", "argtypes", "io"),  # shared by everything, import nothing of ours
+    ("errors", "conventions", "vector_layout", "argtypes", "io"),  # shared by everything
     ("model",),  # the body: anthropometry, URDF building, validation, loading
     ("dynamics",),  # contact, integration, gait events, Pinocchio views
     ("gait",),  # reference curves and gait-lab metrics

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
+import subprocess
+import sys
 import textwrap
 from pathlib import Path
 
 import pytest
 
 from amputee_gait.cli import main
-from amputee_gait.control.knee import KNEE_KINDS
+from amputee_gait.control.knees.registry import knee_names, mechanisms
 from amputee_gait.errors import ConfigError
 from amputee_gait.optimisation import commands
 from amputee_gait.optimisation.jobs import load_job
@@ -41,9 +44,21 @@ def _job(tmp_path, text=TINY_JOB, name="job.toml"):
     return path
 
 
-def test_the_cli_knee_list_is_the_mechanisms_list():
-    # Duplicated so that building the CLI does not import the numba kernels.
-    assert commands.KNEE_KINDS == KNEE_KINDS
+KNEE_KINDS = tuple(mechanisms())
+
+
+def test_the_cli_knee_choices_are_the_registry_read_without_importing_the_kernels():
+    assert sorted(knee_names()) == sorted(KNEE_KINDS)
+    parser = argparse.ArgumentParser()
+    commands.add_optimise_parser(parser.add_subparsers())
+    for knee in KNEE_KINDS:
+        assert parser.parse_args(["optimise", "prosthesis", "--job", "j.toml", "--knee", knee]).knee == knee
+    with pytest.raises(SystemExit):
+        parser.parse_args(["optimise", "prosthesis", "--job", "j.toml", "--knee", "pneumatic"])
+    code = ("import sys, amputee_gait.cli; from amputee_gait.control.knees.registry import knee_names; "
+            "assert knee_names() and 'numba' not in sys.modules, sorted(sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-500:]
 
 
 @pytest.mark.parametrize("knee", KNEE_KINDS)

@@ -12,13 +12,8 @@ import pytest
 
 from amputee_gait.control.amputee import AmputeeController
 from amputee_gait.control.gains_file import load_gains
-from amputee_gait.control.knee import (
-    KneeGeometry,
-    damper_length,
-    damper_length_from_frames,
-    knee_mechanism_torque,
-    spring_length,
-)
+from amputee_gait.control.knees.geometry import KneeGeometry, damper_length, damper_length_from_frames, spring_length
+from amputee_gait.control.knees.registry import mechanisms
 from amputee_gait.control.prosthesis import ProsthesisParameters, StanceSwitch
 from amputee_gait.dynamics.simulation import SimulationOptions, Simulator
 from amputee_gait.errors import ConfigError, ModelError
@@ -28,7 +23,6 @@ from amputee_gait.model.prosthetic_model import load_prosthetic_model
 from amputee_gait.walking.walk import simulate_with_controller
 
 ROOT = Path(__file__).resolve().parents[1]
-HYDRAULIC, ELASTIC, FRICTION = 0, 1, 2
 THETAS = np.radians(np.linspace(-5.0, 80.0, 18))
 
 
@@ -41,6 +35,15 @@ def prosthetic():
 def geometry(prosthetic):
     gm, side = prosthetic
     return KneeGeometry.from_model(gm, side).as_array()
+
+
+def knee_torque(knee, theta, rate, geometry, coefficient, rest_rad=0.0, omega_rad_s=0.1, max_force_n=4000.0):
+    """The torque of mechanism ``knee`` with one coefficient in both phases, through its own schedule."""
+    params = ProsthesisParameters(knee=knee, knee_stance=coefficient, knee_swing=coefficient,
+                                  elastic_rest_knee_rad=rest_rad, friction_regularisation_rad_s=omega_rad_s,
+                                  damper_max_force_n=max_force_n)
+    mechanism = mechanisms()[knee]
+    return mechanism.torque(theta, rate, geometry, mechanism.schedule(params, geometry).k)
 
 
 def test_committed_transfemoral_urdf_is_what_the_generator_writes(tmp_path):
@@ -101,27 +104,27 @@ def test_damper_length_and_rate_agree_with_pinocchio_frame_kinematics(prosthetic
         assert slope * v[knee] == pytest.approx(rate, rel=1e-9, abs=1e-12)
 
 
-@pytest.mark.parametrize("kind, coefficient", [(HYDRAULIC, 1e6), (FRICTION, 20.0)])
+@pytest.mark.parametrize("kind, coefficient", [("hydraulic", 1e6), ("friction", 20.0)])
 def test_damper_and_friction_never_generate_energy(kind, coefficient, geometry):
     rng = np.random.default_rng(5)
     for _ in range(500):
         theta, rate = rng.uniform(-0.1, 1.4), rng.normal(0.0, 4.0)
-        tau = knee_mechanism_torque(kind, theta, rate, geometry, coefficient, 0.0, 0.1, 4000.0)
+        tau = knee_torque(kind, theta, rate, geometry, coefficient)
         assert tau * rate <= 0.0
 
 
 def test_hydraulic_torque_is_the_orifice_law_below_the_relief_force(geometry):
     theta, rate, c = 0.4, 1.5, 2e5
     _, dl = damper_length(theta, geometry)
-    tau = knee_mechanism_torque(HYDRAULIC, theta, rate, geometry, c, 0.0, 0.1, 1e9)
+    tau = knee_torque("hydraulic", theta, rate, geometry, c, max_force_n=1e9)
     assert tau == pytest.approx(-c * abs(dl) ** 3 * rate * abs(rate), rel=1e-12)
-    capped = knee_mechanism_torque(HYDRAULIC, theta, 50.0, geometry, c, 0.0, 0.1, 1000.0)
+    capped = knee_torque("hydraulic", theta, 50.0, geometry, c, max_force_n=1000.0)
     assert abs(capped) == pytest.approx(1000.0 * abs(dl), rel=1e-12)
 
 
 def test_spring_torque_is_zero_at_rest_and_derives_from_a_potential(geometry):
     k, rest = 3000.0, math.radians(10.0)
-    assert knee_mechanism_torque(ELASTIC, rest, 0.0, geometry, k, rest, 0.1, 0.0) == pytest.approx(0.0, abs=1e-12)
+    assert knee_torque("elastic", rest, 0.0, geometry, k, rest) == pytest.approx(0.0, abs=1e-12)
     rest_length = spring_length(rest, geometry)[0]
 
     def energy(theta):
@@ -129,10 +132,10 @@ def test_spring_torque_is_zero_at_rest_and_derives_from_a_potential(geometry):
 
     h = 1e-6
     for theta in THETAS:
-        tau = knee_mechanism_torque(ELASTIC, theta, 0.7, geometry, k, rest, 0.1, 0.0)
+        tau = knee_torque("elastic", theta, 0.7, geometry, k, rest)
         assert tau == pytest.approx(-(energy(theta + h) - energy(theta - h)) / (2 * h), rel=1e-5, abs=1e-7)
     # An extension aid: flexing the knee beyond rest is resisted.
-    assert knee_mechanism_torque(ELASTIC, math.radians(60), 0.0, geometry, k, rest, 0.1, 0.0) < 0.0
+    assert knee_torque("elastic", math.radians(60), 0.0, geometry, k, rest) < 0.0
 
 
 class _SpringOnly:
@@ -218,14 +221,13 @@ def amputee_walks(prosthetic):
 def test_dissipative_knees_absorb_power_at_every_sample_of_a_walk(knee, amputee_walks, prosthetic, geometry):
     _, side = prosthetic
     result, params = amputee_walks[knee]
-    kind = {"hydraulic": HYDRAULIC, "friction": FRICTION}[knee]
     column = result.column(f"{side}_knee")
     rates = result.v[:, column]
     assert np.abs(rates).max() > 1.0  # the knee really moved
     for theta, rate in zip(result.q[:, column], rates):
         for coefficient in (params.knee_stance, params.knee_swing):
-            tau = knee_mechanism_torque(kind, theta, rate, geometry, coefficient, 0.0,
-                                        params.friction_regularisation_rad_s, params.damper_max_force_n)
+            tau = knee_torque(knee, theta, rate, geometry, coefficient, 0.0, params.friction_regularisation_rad_s,
+                              params.damper_max_force_n)
             assert tau * rate <= 0.0
 
 

@@ -69,8 +69,13 @@ def _table_html(comparison: dict) -> str:
         f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
         "<p class=caption>Mean absolute difference of the (prosthetic) knee flexion and ankle angle from "
         "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
-        "figures: knee 5.9&deg; hydraulic, 11.6&deg; elastic, 13.2&deg; friction; ankle 11&deg;.</p>"
+        f"figures: knee {_paper_knee_figures(comparison)}; ankle "
+        f"{comparison['paper']['ankle_mean_abs_diff_deg']:g}&deg;.</p>"
     )
+
+
+def _paper_knee_figures(comparison: dict) -> str:
+    return ", ".join(f"{value:g}&deg; {html.escape(knee)}" for knee, value in comparison["paper"]["knee_mean_abs_diff_deg"].items())
 
 
 STYLE = """

@@ -110,7 +110,7 @@ class AmputeeController:
 
     def update(self, t: float, q: np.ndarray, v: np.ndarray, grf: np.ndarray, events: list[GaitEvent]) -> None:
         self._tracking.update(t, q, v, grf, events)
-        self.prosthesis.update(grf)
+        self.prosthesis.update(grf, q, v)
         if self.intact == "replay":
             phase = self._tracking.phase(t)
             self._replay_now = [(i, self._profile.torque(j, phase + shift)) for i, j, shift in self._replayed]

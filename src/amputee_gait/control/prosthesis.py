@@ -1,8 +1,11 @@
-"""The prosthetic leg's passive controllers: a knee mechanism with an extension stop, and the ankle.
+"""The prosthetic leg's controllers: a knee mechanism (:mod:`.knees`) with an extension stop, and the ankle.
 
 Each coefficient has a stance and a swing value. The phase comes from the
 prosthetic foot's vertical ground reaction force through :class:`StanceSwitch`,
-whose hysteresis keeps a noisy contact force from flipping it back and forth.
+whose hysteresis keeps a noisy contact force from flipping it back and forth;
+a mechanism may schedule its coefficients over finer phases of its own
+(:class:`~.knees.mechanism.KneeSchedule`), from the same load and the knee's
+angle and rate.
 
 The ankle is the paper's "kinematical driver": a torsional spring-damper about
 a rest angle, ``tau = K (theta_rest - theta) - C theta_dot`` (dorsiflexion +).
@@ -11,24 +14,15 @@ a rest angle, ``tau = K (theta_rest - theta) - C theta_dot`` (dorsiflexion +).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 
-import numba
 import numpy as np
 
 from ..errors import ConfigError, reject_unknown_keys
 from ..model.gait_model import GaitModel
-from .knee import KNEE_KINDS, N_GEOMETRY, KneeGeometry, extension_stop_torque, knee_mechanism_torque
-
-# Layout of the kernel's parameter vector.
-_P_KNEE_Q, _P_ANKLE_Q, _P_KIND, _P_KNEE_COEFF, _P_REST, _P_OMEGA = 0, 1, 2, 3, 4, 5
-_P_STOP, _P_STOP_K, _P_STOP_C = 6, 7, 8
-_P_ANKLE_K, _P_ANKLE_C, _P_ANKLE_REST = 9, 10, 11
-_P_MAX_FORCE = 12
-_P_GEOMETRY = 13
-_N_P = _P_GEOMETRY + N_GEOMETRY
-
-COEFFICIENT_UNITS = {"hydraulic": "N*s^2/m^2", "elastic": "N/m", "friction": "N*m"}
+from .knees.geometry import KneeGeometry, extension_stop_damping
+from .knees.leg_kernel import LEG
+from .knees.registry import mechanisms
 
 
 @dataclass(frozen=True)
@@ -36,9 +30,12 @@ class ProsthesisParameters:
     """Coefficients of the prosthetic knee and ankle.
 
     Attributes:
-        knee: mechanism, one of ``hydraulic``, ``elastic``, ``friction``.
-        knee_stance, knee_swing: its coefficient in stance and swing: damping C
-            (N*s^2/m^2), spring stiffness K (N/m) or friction moment D (N*m).
+        knee: mechanism, a name in :func:`~.knees.registry.mechanisms`.
+        knee_stance, knee_swing: its coefficient in stance and swing, in the
+            mechanism's ``coefficient_unit``: damping C (N*s^2/m^2), spring
+            stiffness K (N/m) or friction moment D (N*m).
+        knee_settings: the mechanism's own settings (:attr:`KneeMechanism.settings`),
+            by name; unset ones take their defaults.
         elastic_rest_knee_rad: knee angle at which the elastic aid's spring is free.
         friction_regularisation_rad_s: knee rate at which tanh friction reaches 76 % of D.
         damper_max_force_n: the hydraulic cylinder's relief force, N.
@@ -66,13 +63,27 @@ class ProsthesisParameters:
     ankle_rest_rad: float = 0.0
     stance_on_n: float = 50.0
     stance_off_n: float = 20.0
+    knee_settings: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.knee not in KNEE_KINDS:
-            raise ConfigError(f"knee = {self.knee!r}: expected one of {', '.join(KNEE_KINDS)}")
+        known = mechanisms()
+        if self.knee not in known:
+            raise ConfigError(f"knee = {self.knee!r}: expected one of {', '.join(known)}")
+        mechanism = known[self.knee]
+        settings = dict(self.knee_settings)
+        unknown = sorted(set(settings) - {s.name for s in mechanism.settings})
+        if unknown:
+            names = ", ".join(s.name for s in mechanism.settings) or "none"
+            raise ConfigError(f"knee_settings {', '.join(unknown)}: not a setting of the {self.knee} knee "
+                              f"(its settings: {names})")
+        try:
+            checked = {s.name: s.check(settings.get(s.name, s.default), f"{self.knee} knee") for s in mechanism.settings}
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+        object.__setattr__(self, "knee_settings", checked)
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name == "knee":
+            if f.name in ("knee", "knee_settings"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ConfigError(f"prosthesis parameter {f.name} = {value!r} must be a finite number")
@@ -117,53 +128,54 @@ class StanceSwitch:
         return self.stance
 
 
-@numba.njit(cache=True)
-def prosthesis_torques(q, v, p, out):
-    """Add the prosthetic knee (mechanism + stop) and ankle torques to ``out``."""
-    iq = int(p[_P_KNEE_Q])
-    theta = q[iq]
-    theta_dot = v[iq]
-    g = p[_P_GEOMETRY:_N_P]
-    out[iq] += knee_mechanism_torque(
-        int(p[_P_KIND]), theta, theta_dot, g, p[_P_KNEE_COEFF], p[_P_REST], p[_P_OMEGA], p[_P_MAX_FORCE]
-    )
-    out[iq] += extension_stop_torque(theta, theta_dot, p[_P_STOP], p[_P_STOP_K], p[_P_STOP_C])
-    ia = int(p[_P_ANKLE_Q])
-    out[ia] += p[_P_ANKLE_K] * (p[_P_ANKLE_REST] - q[ia]) - p[_P_ANKLE_C] * v[ia]
-
-
 class ProsthesisController:
-    """Passive torques of the prosthetic knee and ankle; ``update`` switches stance/swing values."""
+    """Torques of the prosthetic knee and ankle; ``update`` feeds the sensors to the phase logic."""
 
     def __init__(self, gait_model: GaitModel, side: str, parameters: ProsthesisParameters):
         self.side = side
         self.parameters = parameters
+        self.mechanism = mechanisms()[parameters.knee]
         self.geometry = KneeGeometry.from_model(gait_model, side)
         self._side_index = 0 if side == "right" else 1
         self.switch = StanceSwitch(parameters.stance_on_n, parameters.stance_off_n)
-        self._p = np.zeros(_N_P)
-        self._p[_P_KNEE_Q] = gait_model.q_index(f"{side}_knee")
-        self._p[_P_ANKLE_Q] = gait_model.q_index(f"{side}_ankle")
-        self._p[_P_KIND] = KNEE_KINDS.index(parameters.knee)
-        self._p[_P_REST] = parameters.elastic_rest_knee_rad
-        self._p[_P_OMEGA] = parameters.friction_regularisation_rad_s
-        self._p[_P_MAX_FORCE] = parameters.damper_max_force_n
-        self._p[_P_STOP] = parameters.stop_rad
-        self._p[_P_STOP_K] = parameters.stop_stiffness_nm_per_rad
-        self._p[_P_STOP_C] = parameters.stop_damping_nm_s_per_rad
-        self._p[_P_ANKLE_REST] = parameters.ankle_rest_rad
-        self._p[_P_GEOMETRY:] = self.geometry.as_array()
-        self._set_phase(stance=False)
+        g = self.geometry.as_array()
+        self.schedule = self.mechanism.schedule(parameters, g)
+        self._knee = gait_model.q_index(f"{side}_knee")
+        self._p = np.zeros(LEG.coefficients + self.schedule.table.shape[1])
+        self._p[LEG.knee_q] = self._knee
+        self._p[LEG.ankle_q] = gait_model.q_index(f"{side}_ankle")
+        self._p[LEG.stop] = parameters.stop_rad
+        self._p[LEG.stop_k] = parameters.stop_stiffness_nm_per_rad
+        self._p[LEG.stop_c] = parameters.stop_damping_nm_s_per_rad
+        self._p[LEG.ankle_rest] = parameters.ankle_rest_rad
+        self._p[LEG.geometry : LEG.coefficients] = g
+        self._p[LEG.coefficients :] = self.schedule.k
+        self._add_torques = self.mechanism.add_torques
+        self._set_ankle(stance=False)
 
-    def _set_phase(self, stance: bool) -> None:
+    def _set_ankle(self, stance: bool) -> None:
         pp = self.parameters
-        self._p[_P_KNEE_COEFF] = pp.knee_stance if stance else pp.knee_swing
-        self._p[_P_ANKLE_K] = pp.ankle_stiffness_stance_nm_per_rad if stance else pp.ankle_stiffness_swing_nm_per_rad
-        self._p[_P_ANKLE_C] = pp.ankle_damping_stance_nm_s_per_rad if stance else pp.ankle_damping_swing_nm_s_per_rad
+        self._p[LEG.ankle_k] = pp.ankle_stiffness_stance_nm_per_rad if stance else pp.ankle_stiffness_swing_nm_per_rad
+        self._p[LEG.ankle_c] = pp.ankle_damping_stance_nm_s_per_rad if stance else pp.ankle_damping_swing_nm_s_per_rad
 
-    def update(self, grf: np.ndarray) -> None:
-        """Switch to the phase given by the prosthetic foot's vertical GRF (N)."""
-        self._set_phase(self.switch.update(float(grf[self._side_index, 1])))
+    def update(self, grf: np.ndarray, q: np.ndarray, v: np.ndarray) -> None:
+        """Feed the sensors: the prosthetic foot's vertical GRF (N), the knee's angle and rate."""
+        load = float(grf[self._side_index, 1])
+        stance = self.switch.update(load)
+        self._set_ankle(stance)
+        before = self.schedule.phase
+        if self.schedule.update(stance, load, float(q[self._knee]), float(v[self._knee])) != before:
+            self._p[LEG.coefficients :] = self.schedule.k
 
     def add_torques(self, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
-        prosthesis_torques(q, v, self._p, out)
+        # The mechanism's own kernel, chosen once in __init__: no dispatch on the knee type in the hot path.
+        self._add_torques(q, v, self._p, out)
+
+    def knee_damping(self, q: np.ndarray, v: np.ndarray) -> float:
+        """d(knee torque)/d(knee rate) of mechanism and stop, N*m*s/rad (<= 0 for dissipative elements)."""
+        theta, theta_dot = q[self._knee], v[self._knee]
+        pp = self.parameters
+        g = self._p[LEG.geometry : LEG.coefficients]
+        return (self.mechanism.damping(theta, theta_dot, g, self.schedule.k)
+                + extension_stop_damping(theta, theta_dot, pp.stop_rad, pp.stop_stiffness_nm_per_rad,
+                                         pp.stop_damping_nm_s_per_rad))

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ..argtypes import positive_int
+from ..control.knees.registry import knee_names
 from ..errors import ConfigError
 
 # optimise <problem>: the command names the job kind it runs.
@@ -20,7 +21,6 @@ COMMAND_KINDS = {
     "normal": "fit the PD tracking gains of the normal walk (paper sec. 2.1)",
     "prosthesis": "design the prosthetic knee and ankle coefficients (paper sec. 2.2)",
 }
-KNEE_KINDS = ("hydraulic", "elastic", "friction")  # as control.knee, without importing numba here
 
 
 def add_optimise_parser(subparsers) -> argparse.ArgumentParser:
@@ -32,7 +32,7 @@ def add_optimise_parser(subparsers) -> argparse.ArgumentParser:
         example = "prosthesis_hydraulic" if kind == "prosthesis" else kind
         p.add_argument("--job", type=Path, required=True, help=f"TOML job file (e.g. jobs/{example}.toml)")
         if kind == "prosthesis":
-            p.add_argument("--knee", choices=KNEE_KINDS, required=True,
+            p.add_argument("--knee", choices=knee_names(), required=True,
                            help="knee controller to design (must match the job's [prosthesis] knee, if set)")
         p.add_argument("--out", type=Path, default=None, help="output folder (default: the job's [output] folder)")
         where = p.add_mutually_exclusive_group()

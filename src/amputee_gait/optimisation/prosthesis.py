@@ -38,7 +38,7 @@ import numpy as np
 
 from ..control.amputee import INTACT_MODES
 from ..control.gains_file import DEFAULT_GAINS, load_gains
-from ..control.knee import KNEE_KINDS
+from ..control.knees.registry import mechanisms
 from ..control.prosthesis import ProsthesisParameters
 from ..dynamics.simulation import SimulationOptions
 from ..errors import AmputeeGaitError, ConfigError
@@ -52,9 +52,8 @@ from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_paramet
 from .toml_tables import Table
 from .walk_cost import fall_penalty
 
-NUMERIC_FIELDS = tuple(f.name for f in fields(ProsthesisParameters) if f.name != "knee")
+NUMERIC_FIELDS = tuple(f.name for f in fields(ProsthesisParameters) if f.name not in ("knee", "knee_settings"))
 LOG_PREFIX = "log10_"
-PARAMETER_NAMES = NUMERIC_FIELDS + tuple(LOG_PREFIX + name for name in NUMERIC_FIELDS)
 
 _LOADED: dict[tuple[str, str], tuple[GaitModel, str, GaitReference]] = {}
 
@@ -73,8 +72,20 @@ def _normal_cycle_s(normal_gains: str, reference: GaitReference) -> float:
 
 
 def field_of(name: str) -> str:
-    """The ProsthesisParameters field a free parameter sets."""
+    """The ProsthesisParameters field (or knee setting) a free parameter sets."""
     return name.removeprefix(LOG_PREFIX)
+
+
+def settable_names(knee: str) -> tuple[str, ...]:
+    """What a job may set for knee ``knee``: the shared numeric fields, then the mechanism's own settings."""
+    return NUMERIC_FIELDS + tuple(s.name for s in mechanisms()[knee].settings)
+
+
+def parameters_from(values: dict) -> ProsthesisParameters:
+    """ProsthesisParameters from flat names: shared fields, and the knee's own settings by their names."""
+    shared = {k: v for k, v in values.items() if k == "knee" or k in NUMERIC_FIELDS}
+    settings = {k: v for k, v in values.items() if k not in shared}
+    return ProsthesisParameters(**shared, knee_settings=settings)
 
 
 @dataclass(frozen=True)
@@ -115,7 +126,7 @@ class ProsthesisDesignProblem:
         values = dict(self.fixed)
         for parameter, value in zip(self.free, np.asarray(x, dtype=float).tolist(), strict=True):
             values[field_of(parameter.name)] = 10.0**value if parameter.name.startswith(LOG_PREFIX) else value
-        return ProsthesisParameters(**values)
+        return parameters_from(values)
 
     def evaluate(self, x: np.ndarray) -> Evaluation:
         gait_model, side, reference = _load(self.model, self.reference)
@@ -186,17 +197,20 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         raise ConfigError(f"{root.source}: model: {exc}") from None
 
     prosthesis = root.table("prosthesis", required=True)
-    fixed: dict[str, object] = {"knee": prosthesis.string("knee", choices=KNEE_KINDS)}
+    knee = prosthesis.string("knee", choices=tuple(mechanisms()))
+    fixed: dict[str, object] = {"knee": knee}
+    known = settable_names(knee)
     for name in prosthesis.names():
         if name == "knee":
             continue
-        if name not in NUMERIC_FIELDS:
-            raise prosthesis.error(name, f"unknown prosthesis parameter (known: knee, {', '.join(NUMERIC_FIELDS)})")
+        if name not in known:
+            raise prosthesis.error(name, f"unknown parameter of a {knee} prosthesis (known: knee, {', '.join(known)})")
         fixed[name] = prosthesis.number(name)
     prosthesis.finish()
 
     parameters = root.table("parameters", required=True)
-    free = parse_free_parameters(parameters.table("free", required=True), PARAMETER_NAMES)
+    free = parse_free_parameters(parameters.table("free", required=True),
+                                 known + tuple(LOG_PREFIX + name for name in known))
     parameters.finish()
     seen: dict[str, str] = {}
     for parameter in free:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..control.gains_file import DEFAULT_GAINS, load_gains
+from ..control.knees.registry import mechanisms
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.metrics import compute_metrics
 from ..gait.reference import load_reference
@@ -20,7 +21,6 @@ from ..model.gait_model import load_model
 from ..model.prosthetic_model import load_prosthetic_model
 from .prosthesis_walk import (
     PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
-    PAPER_KNEE_MEAN_ABS_DIFF_DEG,
     SHIPPED_PROSTHESES,
     load_prosthesis_parameters,
     simulate_prosthesis,
@@ -100,8 +100,9 @@ def run_comparison(
                     "intact_drive": intact,
                     "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
                     "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
-                    "paper_knee_mean_abs_diff_deg": PAPER_KNEE_MEAN_ABS_DIFF_DEG[prosthesis.knee],
-                    "paper_ankle_mean_abs_diff_deg": PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
+                    "paper_knee_mean_abs_diff_deg": mechanisms()[prosthesis.knee].paper_knee_mean_abs_diff_deg,
+                    "paper_ankle_mean_abs_diff_deg": (PAPER_ANKLE_MEAN_ABS_DIFF_DEG if
+                                                      mechanisms()[prosthesis.knee].paper_figure else None),
                     **_walk_entry(walk.result, walk.metrics),
                     "prosthesis": prosthesis.to_dict(),
                 }
@@ -117,7 +118,8 @@ def run_comparison(
         "normal": normal_entry,
         "prostheses": entries,
         "paper": {
-            "knee_mean_abs_diff_deg": PAPER_KNEE_MEAN_ABS_DIFF_DEG,
+            "knee_mean_abs_diff_deg": {m.name: m.paper_knee_mean_abs_diff_deg for m in mechanisms().values()
+                                       if m.paper_knee_mean_abs_diff_deg is not None},
             "ankle_mean_abs_diff_deg": PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
             "source": "Akbari Shandiz, Farahmand & Zohoor, Dynamic simulation of the biped normal and amputee gait",
         },

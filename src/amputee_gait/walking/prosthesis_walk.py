@@ -17,6 +17,7 @@ import numpy as np
 
 from ..control.amputee import AmputeeController, TorqueProfile
 from ..control.gains_file import DEFAULT_GAINS, load_gains
+from ..control.knees.registry import mechanisms
 from ..control.pd_tracking import PDTrackingParameters
 from ..control.prosthesis import ProsthesisParameters
 from ..conventions import LEG_JOINTS
@@ -28,9 +29,11 @@ from ..io import DATA_DIR, read_json
 from ..model.gait_model import GaitModel, load_model
 from .walk import simulate_walk, simulate_with_controller, walk_options
 
-SHIPPED_PROSTHESES = {kind: DATA_DIR / f"prosthesis_{kind}.json" for kind in ("hydraulic", "elastic", "friction")}
-PAPER_KNEE_MEAN_ABS_DIFF_DEG = {"hydraulic": 5.9, "elastic": 11.6, "friction": 13.2}
-PAPER_ANKLE_MEAN_ABS_DIFF_DEG = 11.0
+# Every mechanism whose optimised design ships (data/prosthesis_<knee>.json), in table order.
+SHIPPED_PROSTHESES = {
+    knee: DATA_DIR / f"prosthesis_{knee}.json" for knee in mechanisms() if (DATA_DIR / f"prosthesis_{knee}.json").is_file()
+}
+PAPER_ANKLE_MEAN_ABS_DIFF_DEG = 11.0  # the paper gives one ankle figure for all three knees
 # The replayed torques come from this many cycles of the normal walk.
 PROFILE_CYCLES = 6
 

@@ -1,40 +1,25 @@
-"""Passive prosthetic knee mechanisms (paper eq. 5-7), written from their geometry.
+"""Where a prosthetic knee's mechanisms attach, read from URDF frames, and the lengths they see.
 
-Every mechanism here depends on the knee angle theta (flexion +) and its rate
-only: its attachment points sit on the thigh (socket) and on the pylon, which
-the knee joint connects. Points on the thigh are expressed in the knee's parent
-frame at the knee axis; rotating them by -theta about the knee axis expresses
-them in the shank (pylon) frame, where the shank's points are fixed. All
-geometry comes from the URDF frames (:class:`KneeGeometry`), so a different
-prosthesis is a different URDF.
+Every mechanism depends on the knee angle theta (flexion +) and its rate only:
+its attachment points sit on the thigh (socket) and on the pylon, which the knee
+joint connects. Points on the thigh are expressed in the knee's parent frame at
+the knee axis; rotating them by -theta about the knee axis expresses them in the
+shank (pylon) frame, where the shank's points are fixed. All geometry comes
+from the URDF frames (:class:`KneeGeometry`), so a different prosthesis is a
+different URDF.
 
-* **Hydraulic damper** (eq. 6): a linear damper between ``damper_upper`` (thigh)
-  and ``damper_lower`` (pylon), of length L(theta). Orifice flow gives
-  ``F = C |L_dot| L_dot`` along it; with ``L_dot = L'(theta) theta_dot`` its knee
-  torque is ``tau = -F L'(theta) = -C |L'|^3 |theta_dot| theta_dot`` -- this is
-  what eq. 6's product of the two bracketed terms expands to (both are the
-  damper's velocity projected on its axis, written with absolute segment angles).
-  It dissipates at every instant: ``tau theta_dot <= 0``. The force is capped at
-  ``max_force`` like a cylinder's pressure-relief valve: without a cap the
-  damper's slope ``2 C |L'|^3 |theta_dot|`` grows without bound with the knee
-  rate and a stiff stance setting would make explicit RK4 unstable at the first
-  fast knee motion.
-* **Elastic extension aid** (eq. 7): a crank pin on the thigh (radius r1 from
-  the knee axis) drives, through a coupler of length l, a slider on a guide line
-  of the pylon (offset e from the knee axis); a linear spring K between the
-  slider and a seat on the guide is at its free length at ``rest_knee_rad``.
-  With ``s(theta)`` the slider's position along the guide (pin coordinates along
-  and across the guide a, c: ``s = a - sqrt(l^2 - c^2)``), the spring length is
-  ``h - s`` and the torque ``-K (len - len_rest) dlen/dtheta``. Eq. 7's bracket
-  ``r1 sin(.) - (e - r1 sin(.)) r1 cos(.) / R`` is this ``ds/dtheta`` written with
-  the paper's absolute segment angles (R the coupler's extent along the guide).
-  The torque derives from a potential, so the spring alone conserves energy.
-* **Constant friction** (eq. 5): ``tau = -D sgn(theta_dot)``, regularised as
-  ``-D tanh(theta_dot / omega_reg)`` so explicit RK4 sees a finite slope
-  ``D / omega_reg``; it never generates energy.
-* **Extension stop**: below ``stop_rad`` a stiff one-sided spring-damper pushes
-  the knee back into flexion (the torque is clipped at zero so the stop never
-  pulls the knee into hyperextension as it leaves).
+* :func:`damper_length`: a linear damper between ``damper_upper`` (thigh) and
+  ``damper_lower`` (pylon), of length L(theta) and dL/dtheta.
+* :func:`spring_length`: the elastic extension aid's slider-crank: a crank pin on
+  the thigh (radius r1 from the knee axis) drives, through a coupler of length l,
+  a slider on a guide line of the pylon; with ``s(theta)`` the slider's position
+  along the guide (pin coordinates along and across the guide a, c:
+  ``s = a - sqrt(l^2 - c^2)``), the spring between slider and seat has length
+  ``h - s``. Eq. 7's bracket ``r1 sin(.) - (e - r1 sin(.)) r1 cos(.) / R`` is this
+  ``ds/dtheta`` written with the paper's absolute segment angles.
+* :func:`extension_stop_torque`: below ``stop_rad`` a stiff one-sided
+  spring-damper pushes the knee back into flexion (clipped at zero so the stop
+  never pulls the knee into hyperextension as it leaves); every knee has one.
 """
 
 from __future__ import annotations
@@ -46,20 +31,16 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ModelError
-from ..model.gait_model import GaitModel
-from ..model.prosthetic_model import mechanism_frame_names
+from ...errors import ModelError
+from ...model.gait_model import GaitModel
+from ...model.prosthetic_model import mechanism_frame_names
+from ...vector_layout import vector_layout
 
-KNEE_KINDS = ("hydraulic", "elastic", "friction")
-
-# Layout of the geometry vector (metres, in the frames named in the docstring).
-_G_UPPER = 0  # damper upper (x, z), thigh frame at the knee
-_G_LOWER = 2  # damper lower (x, z), shank frame
-_G_PIN = 4  # crank pin (x, z), thigh frame at the knee
-_G_SLIDER = 6  # slider at extension (x, z), shank frame
-_G_SEAT = 8  # spring seat (x, z), shank frame
-_G_COUPLER = 10  # coupler length
-N_GEOMETRY = 11
+# The geometry vector (metres): (x, z) of each point in the frame named in
+# KneeGeometry, then the coupler length.
+GEOMETRY = vector_layout(
+    "KneeGeometryLayout", damper_upper=2, damper_lower=2, crank_pin=2, slider_rest=2, spring_seat=2, coupler=1
+)
 
 
 @dataclass(frozen=True)
@@ -104,7 +85,7 @@ class KneeGeometry:
         )
 
     def as_array(self) -> np.ndarray:
-        """The geometry vector of the kernels (layout ``_G_*``)."""
+        """The geometry vector of the kernels (layout :data:`GEOMETRY`)."""
         coupler = math.dist(self.crank_pin, self.slider_rest)
         return np.array([*self.damper_upper, *self.damper_lower, *self.crank_pin, *self.slider_rest,
                          *self.spring_seat, coupler])
@@ -123,9 +104,9 @@ def _thigh_point_in_shank(x, z, theta):
 @numba.njit(cache=True)
 def damper_length(theta, g):
     """Damper length L (m) and dL/dtheta (m/rad) at knee angle ``theta``."""
-    xs, zs, dxs, dzs = _thigh_point_in_shank(g[_G_UPPER], g[_G_UPPER + 1], theta)
-    ux = xs - g[_G_LOWER]
-    uz = zs - g[_G_LOWER + 1]
+    xs, zs, dxs, dzs = _thigh_point_in_shank(g[GEOMETRY.damper_upper], g[GEOMETRY.damper_upper + 1], theta)
+    ux = xs - g[GEOMETRY.damper_lower]
+    uz = zs - g[GEOMETRY.damper_lower + 1]
     length = math.sqrt(ux * ux + uz * uz)
     return length, (ux * dxs + uz * dzs) / length
 
@@ -133,10 +114,10 @@ def damper_length(theta, g):
 @numba.njit(cache=True)
 def spring_length(theta, g):
     """Elastic aid's spring length (m) and its d/dtheta (m/rad) at knee angle ``theta``."""
-    px, pz, dpx, dpz = _thigh_point_in_shank(g[_G_PIN], g[_G_PIN + 1], theta)
-    gx, gz = g[_G_SLIDER], g[_G_SLIDER + 1]
-    hx = g[_G_SEAT] - gx
-    hz = g[_G_SEAT + 1] - gz
+    px, pz, dpx, dpz = _thigh_point_in_shank(g[GEOMETRY.crank_pin], g[GEOMETRY.crank_pin + 1], theta)
+    gx, gz = g[GEOMETRY.slider_rest], g[GEOMETRY.slider_rest + 1]
+    hx = g[GEOMETRY.spring_seat] - gx
+    hz = g[GEOMETRY.spring_seat + 1] - gz
     h = math.sqrt(hx * hx + hz * hz)
     dx, dz = hx / h, hz / h  # guide direction, slider -> seat
     nx, nz = -dz, dx
@@ -144,33 +125,11 @@ def spring_length(theta, g):
     across = (px - gx) * nx + (pz - gz) * nz
     d_along = dpx * dx + dpz * dz
     d_across = dpx * nx + dpz * nz
-    l = g[_G_COUPLER]
+    l = g[GEOMETRY.coupler]
     root = math.sqrt(max(l * l - across * across, 1e-12))
     slider = along - root
     d_slider = d_along + across * d_across / root
     return h - slider, -d_slider
-
-
-@numba.njit(cache=True)
-def knee_mechanism_torque(kind, theta, theta_dot, g, coefficient, rest_rad, omega_reg, max_force):
-    """Knee torque (N*m, flexion +) of one mechanism.
-
-    Args:
-        kind: 0 hydraulic (coefficient C, N*s^2/m^2), 1 elastic (K, N/m), 2 friction (D, N*m).
-        rest_rad: the elastic spring's free-length knee angle.
-        omega_reg: friction regularisation rate, rad/s.
-        max_force: the hydraulic damper's relief force, N.
-    """
-    if kind == 0:
-        _, dl = damper_length(theta, g)
-        l_dot = dl * theta_dot
-        force = min(coefficient * l_dot * l_dot, max_force)
-        return -math.copysign(force, l_dot) * dl
-    if kind == 1:
-        length, dl = spring_length(theta, g)
-        rest, _ = spring_length(rest_rad, g)
-        return -coefficient * (length - rest) * dl
-    return -coefficient * math.tanh(theta_dot / omega_reg)
 
 
 @numba.njit(cache=True)
@@ -199,3 +158,11 @@ def damper_length_from_frames(gait_model: GaitModel, side: str, q: np.ndarray, v
     vel = (pin.getFrameVelocity(model, data, upper, pin.LOCAL_WORLD_ALIGNED).linear
            - pin.getFrameVelocity(model, data, lower, pin.LOCAL_WORLD_ALIGNED).linear)
     return length, float(u @ vel / length)
+
+
+@numba.njit(cache=True)
+def extension_stop_damping(theta, theta_dot, stop_rad, stiffness, damping):
+    """d(extension stop torque)/d(theta_dot), N*m*s/rad: -damping while the stop pushes, else 0."""
+    if theta >= stop_rad or stiffness * (stop_rad - theta) - damping * theta_dot <= 0.0:
+        return 0.0
+    return -damping

@@ -1,0 +1,29 @@
+"""The prosthetic leg's kernel vector, and the torques every knee shares (extension stop, ankle).
+
+Each mechanism module defines ``add_torques(q, v, p, out)``, a numba kernel of
+three lines: its own torque on the knee, then :func:`add_stop_and_ankle`. The
+controller calls the chosen mechanism's kernel directly, so the hot path has no
+dispatch on the knee type and stays one call with four arguments (each
+argument of a numba call costs ~80 ns, as much as the arithmetic). ``p`` is laid
+out by :data:`LEG`: indices and coefficients shared by every knee, the geometry
+vector, then the mechanism's coefficient vector (its own length) to the end.
+"""
+
+from __future__ import annotations
+
+import numba
+
+from ...vector_layout import vector_layout
+from .geometry import GEOMETRY, extension_stop_torque
+
+LEG = vector_layout("ProsthesisLayout", knee_q=1, ankle_q=1, stop=1, stop_k=1, stop_c=1, ankle_k=1, ankle_c=1,
+                    ankle_rest=1, geometry=GEOMETRY.size, coefficients=1)
+
+
+@numba.njit(cache=True)
+def add_stop_and_ankle(q, v, p, out):
+    """Add the knee's extension stop and the ankle spring-damper torques to ``out``."""
+    iq = int(p[LEG.knee_q])
+    out[iq] += extension_stop_torque(q[iq], v[iq], p[LEG.stop], p[LEG.stop_k], p[LEG.stop_c])
+    ia = int(p[LEG.ankle_q])
+    out[ia] += p[LEG.ankle_k] * (p[LEG.ankle_rest] - q[ia]) - p[LEG.ankle_c] * v[ia]
