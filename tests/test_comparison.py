@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -15,20 +14,13 @@ from amputee_gait.model.prosthetic_model import load_prosthetic_model
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _generator():
-    spec = importlib.util.spec_from_file_location("gen", ROOT / "tools" / "generate_prosthesis_urdf.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope="module")
 def variant(tmp_path_factory):
     """A left-side prosthesis with a shorter pylon, a lighter knee and a wider damper."""
     path = tmp_path_factory.mktemp("variant") / "variant.urdf"
-    argv = ["--out", str(path), "--side", "left", "--pylon-length-m", "0.42", "--knee-unit-mass-kg", "0.9",
+    argv = ["model", "prosthesis", "--out", str(path), "--side", "left", "--pylon-length-m", "0.42", "--knee-unit-mass-kg", "0.9",
             "--damper-a-m", "0.045"]
-    assert _generator().main(argv) == 0
+    assert main(argv) == 0
     return path
 
 

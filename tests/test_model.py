@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import re
 from pathlib import Path
@@ -11,6 +10,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from amputee_gait.cli import main as cli_main
 from amputee_gait.conventions import CONTACT_FRAMES, LEG_JOINTS, SIDES
 from amputee_gait.errors import AmputeeGaitError, ModelError
 from amputee_gait.model.anthropometry import Subject
@@ -22,29 +22,47 @@ NORMAL_URDF = REPO / "urdf" / "normal.urdf"
 EXPECTED_JOINTS = (*ROOT_JOINTS, "right_hip", "right_knee", "right_ankle", "left_hip", "left_knee", "left_ankle")
 
 
-def _load_tool(name: str):
-    spec = importlib.util.spec_from_file_location(f"_tool_{name}", REPO / "tools" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 # ---------------------------------------------------------------- shipped file
 
 
-def test_committed_urdf_is_what_the_generator_writes(tmp_path):
+def test_committed_urdf_is_what_the_model_command_writes(tmp_path):
     out = tmp_path / "normal.urdf"
-    assert _load_tool("generate_normal_urdf").main(["--out", str(out)]) == 0
+    assert cli_main(["model", "normal", "--out", str(out)]) == 0
     assert out.read_bytes() == NORMAL_URDF.read_bytes(), (
-        "urdf/normal.urdf is stale: run `python tools/generate_normal_urdf.py` and commit it"
+        "urdf/normal.urdf is stale: run `python tools/regenerate_shipped_models.py` and commit it"
     )
 
 
-def test_generator_reports_bad_subject_without_traceback(tmp_path, capsys):
+def test_model_command_reports_bad_subject_without_traceback(tmp_path, capsys):
     out = tmp_path / "x.urdf"
-    assert _load_tool("generate_normal_urdf").main(["--out", str(out), "--height-m", "180"]) == 2
+    assert cli_main(["model", "normal", "--out", str(out), "--height-m", "180"]) == 2
     assert "height_m" in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("kind", ["normal", "prosthesis"])
+def test_model_command_needs_out_and_replaces_a_file_only_with_force(kind, tmp_path, capsys):
+    assert cli_main(["model", kind]) == 2
+    assert "--out" in capsys.readouterr().err
+    out = tmp_path / "mine.urdf"
+    out.write_text("keep me")
+    assert cli_main(["model", kind, "--out", str(out)]) == 2
+    assert "pass --force" in capsys.readouterr().err
+    assert out.read_text() == "keep me"
+    assert cli_main(["model", kind, "--out", str(out), "--force", "--mass-kg" if kind == "normal" else "--side",
+                     "60" if kind == "normal" else "left"]) == 0
+    load_model(out)  # a valid model replaced the file
+
+
+def test_a_subject_of_another_size_gets_its_own_segments(tmp_path):
+    out = tmp_path / "small.urdf"
+    assert cli_main(["model", "normal", "--mass-kg", "60", "--height-m", "1.60", "--out", str(out)]) == 0
+    small, shipped = load_model(out), load_model("normal")
+    assert small.total_mass_kg == pytest.approx(60.0, rel=1e-3)
+    assert shipped.total_mass_kg == pytest.approx(75.0, rel=1e-3)
+    knee = small.joint_id("right_knee")
+    # Winter's thigh is 0.245 of the height: knee 0.392 m below the hip at 1.60 m.
+    assert -small.model.jointPlacements[knee].translation[2] == pytest.approx(0.245 * 1.60, rel=1e-6)
 
 
 # ---------------------------------------------------------------- loading

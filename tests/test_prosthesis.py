@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 
@@ -10,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from amputee_gait.cli import main as cli_main
 from amputee_gait.control.amputee import AmputeeController
 from amputee_gait.control.gains_file import load_gains
 from amputee_gait.control.knees.geometry import KneeGeometry, damper_length, damper_length_from_frames, spring_length
@@ -46,13 +46,12 @@ def knee_torque(knee, theta, rate, geometry, coefficient, rest_rad=0.0, omega_ra
     return mechanism.torque(theta, rate, geometry, mechanism.schedule(params, geometry).k)
 
 
-def test_committed_transfemoral_urdf_is_what_the_generator_writes(tmp_path):
-    spec = importlib.util.spec_from_file_location("gen", ROOT / "tools" / "generate_prosthesis_urdf.py")
-    gen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(gen)
+def test_committed_transfemoral_urdf_is_what_the_model_command_writes(tmp_path):
     out = tmp_path / "t.urdf"
-    assert gen.main(["--out", str(out)]) == 0
-    assert out.read_bytes() == (ROOT / "urdf" / "transfemoral.urdf").read_bytes()
+    assert cli_main(["model", "prosthesis", "--out", str(out)]) == 0
+    assert out.read_bytes() == (ROOT / "urdf" / "transfemoral.urdf").read_bytes(), (
+        "urdf/transfemoral.urdf is stale: run `python tools/regenerate_shipped_models.py` and commit it"
+    )
 
 
 def test_prosthetic_leg_has_the_prosthesis_masses_and_the_table2_geometry(prosthetic, geometry):

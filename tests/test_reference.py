@@ -213,6 +213,18 @@ def test_tool_regenerates_the_shipped_json_byte_for_byte(shared_data, tmp_path):
         assert (tmp_path / filename).read_bytes() == shipped.read_bytes(), f"{filename} is stale: run the tool"
 
 
+def test_tool_replaces_existing_fits_only_with_force(shared_data, tmp_path, capsys):
+    spec = importlib.util.spec_from_file_location("fit_reference", REPO / "tools" / "fit_reference.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    kept = tmp_path / next(iter(SHIPPED.values()))
+    kept.write_text("keep me")
+    assert tool.main(["--data-dir", str(shared_data), "--out-dir", str(tmp_path)]) == 2
+    assert "--force" in capsys.readouterr().err and kept.read_text() == "keep me"
+    assert tool.main(["--data-dir", str(shared_data), "--out-dir", str(tmp_path), "--force"]) == 0
+    assert kept.read_text() != "keep me"
+
+
 def test_raw_tables_are_not_shipped():
     data_dir = REPO / "src" / "amputee_gait" / "data"
     assert not list(data_dir.glob("*.csv"))

@@ -1,6 +1,6 @@
 """Fit the shipped normal-gait references from Winter's tables in ../shared/data.
 
-    python tools/fit_reference.py                  # -> src/amputee_gait/data/reference_*.json
+    python tools/fit_reference.py --out-dir src/amputee_gait/data --force   # rewrite the shipped fits
     python tools/fit_reference.py --data-dir DIR --out-dir DIR
 
 Each curve is fitted by ``amputee_gait.gait.reference.fit_table`` (the code that also
@@ -22,7 +22,6 @@ from amputee_gait.gait.reference import COLUMNS, FIT_TOLERANCES, MAX_HARMONICS, 
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DATA_DIR = REPO.parent / "shared" / "data"
-DEFAULT_OUT_DIR = REPO / "src" / "amputee_gait" / "data"
 
 # Durations and speeds are the sources' own (quoted in the CSV headers).
 SOURCES = {
@@ -87,8 +86,14 @@ def reference_json(name: str, data_dir: Path) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data-dir", type=Path, default=DEFAULT_DATA_DIR, help=f"default {DEFAULT_DATA_DIR}")
-    parser.add_argument("--out-dir", type=Path, default=DEFAULT_OUT_DIR, help=f"default {DEFAULT_OUT_DIR}")
+    parser.add_argument("--out-dir", type=Path, required=True,
+                        help="where to write reference_*.json (src/amputee_gait/data for the shipped ones)")
+    parser.add_argument("--force", action="store_true", help="replace existing files")
     args = parser.parse_args(argv)
+    existing = [args.out_dir / f for f in SHIPPED.values() if (args.out_dir / f).exists()]
+    if existing and not args.force:
+        print(f"error: {', '.join(map(str, existing))} exist; pass --force to replace them", file=sys.stderr)
+        return 2
     args.out_dir.mkdir(parents=True, exist_ok=True)
     for name, filename in SHIPPED.items():
         try:

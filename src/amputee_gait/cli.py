@@ -14,6 +14,7 @@ from pathlib import Path
 from . import __version__
 from .argtypes import positive_float, positive_int
 from .errors import AmputeeGaitError, ConfigError
+from .model.commands import add_model_parser
 from .optimisation.commands import add_optimise_parser
 from .visualisation.commands import add_plot_parser, add_replay_parser
 
@@ -77,6 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_simulate(sub)
     add_optimise_parser(sub)
     _add_compare(sub)
+    add_model_parser(sub)
     add_replay_parser(sub)
     add_plot_parser(sub)
     _add_bench(sub)

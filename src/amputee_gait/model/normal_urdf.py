@@ -14,11 +14,15 @@ evenly on the sole from heel (``_0``) to toe (``_4``).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import yourdfpy
+from lxml import etree
 from yourdfpy import urdf as U
 
 from ..conventions import N_CONTACTS, SIDES
+from ..io import atomic_write_bytes
 from .anthropometry import HEEL_BEHIND_ANKLE_FRAC, Subject
 
 JOINT_AXES = {"hip": (0.0, -1.0, 0.0), "knee": (0.0, 1.0, 0.0), "ankle": (0.0, -1.0, 0.0)}
@@ -154,6 +158,12 @@ def build_normal_robot(subject: Subject | None = None, name: str = "normal_biped
     return U.Robot(name=name, links=links, joints=joints)
 
 
+def urdf_bytes(robot: U.Robot) -> bytes:
+    """``robot`` as URDF XML, exactly as the shipped files are written."""
+    xml = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml()
+    return etree.tostring(xml, xml_declaration=True, pretty_print=True)
+
+
 def write_urdf(robot: U.Robot, path) -> None:
-    """Write ``robot`` to ``path`` as URDF XML."""
-    yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml_file(str(path))
+    """Write ``robot`` to ``path`` as URDF XML, atomically."""
+    atomic_write_bytes(Path(path), urdf_bytes(robot))

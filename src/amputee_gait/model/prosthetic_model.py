@@ -32,6 +32,6 @@ def load_prosthetic_model(model) -> tuple[GaitModel, str]:
     if len(sides) != 1:
         raise ModelError(
             f"{path}: a prosthetic model needs the knee mechanism frames of exactly one leg "
-            f"({', '.join(MECHANISM_FRAMES)}); generate one with tools/generate_prosthesis_urdf.py"
+            f"({', '.join(MECHANISM_FRAMES)}); write one with `amputee-gait model prosthesis --out FILE`"
         )
     return load_model(path, required_links=mechanism_frame_names(sides[0])), sides[0]
