@@ -143,10 +143,6 @@ def test_convergence_figure_reads_history_and_evaluation_log(tmp_path):
     assert np.allclose(_line(generations, "history_local"), [[4.0], [3.5]])
     assert np.allclose(_line(axes_evaluations, "evaluations")[1], costs)  # the cut line is skipped
     assert np.allclose(_line(axes_evaluations, "best_so_far")[1], [10, 8, 8, 7, 7, 4, 3.5])
-    # A history of plain numbers (tools/quick_gain_search.py) is read too.
-    (tmp_path / "plain").mkdir()
-    (tmp_path / "plain" / "result.json").write_text(json.dumps({"history": [3.0, 2.0]}))
-    assert np.allclose(_line(convergence_figure(tmp_path / "plain").axes[0], "history_best")[1], [3.0, 2.0])
     assert convergence_figure(tmp_path / "empty") is None
 
 

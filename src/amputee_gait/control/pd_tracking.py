@@ -35,26 +35,29 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from ..conventions import LEG_JOINTS, SIDES
+from ..conventions import JOINT_KINDS, LEG_JOINTS, SIDES
 from ..dynamics.events import GaitEvent
 from ..errors import ConfigError, reject_unknown_keys
 from ..gait.reference import GaitReference
 from ..model.gait_model import GaitModel
+from ..vector_layout import vector_layout
 
 ACTUATED = (*LEG_JOINTS, "hat")
 HAT_MODES = ("residual", "stance_hip")
 SWING_WINDOW = (0.6, 1.0)
 
-# Layout of the one float vector handed to the kernel (one argument, not nine:
-# a numba call costs ~80 ns per argument, more than this kernel's arithmetic).
-_P_T0, _P_PHASE0, _P_CYCLE, _P_HAT_TARGET, _P_MODE = 0, 1, 2, 3, 4
-_P_EXTRA = 5  # hip, knee, ankle swing bumps (rad)
-_P_BAL = 8  # right, left balance offsets on the hip target (rad)
-_P_LOAD = 10  # right, left share of the vertical load
-_P_K = 12  # 7 stiffnesses, in ACTUATED order
-_P_C = 19  # 7 dampings
-_P_IDX = 26  # 7 q indices (as floats): the six leg joints, then root_pitch
-_N_P = 33
+# The one float vector handed to the kernel (one argument, not nine: a numba
+# call costs ~80 ns per argument, more than this kernel's arithmetic).
+_P = vector_layout(
+    "PDTrackingLayout",
+    t0=1, phase0=1, cycle=1, hat_target=1, mode=1,
+    extra=len(JOINT_KINDS),  # hip, knee, ankle swing bumps (rad)
+    balance=len(SIDES),  # right, left balance offsets on the hip target (rad)
+    load=len(SIDES),  # right, left share of the vertical load
+    k=len(ACTUATED),  # stiffnesses, in ACTUATED order
+    c=len(ACTUATED),  # dampings
+    idx=len(ACTUATED),  # q indices (as floats): the six leg joints, then root_pitch
+)
 
 
 @dataclass(frozen=True)
@@ -156,7 +159,7 @@ def _fourier(coeffs, phase, out_value, out_slope):
 @numba.njit(cache=True)
 def _bump(phase):
     """sin^2 bump over the swing window: (value, d/dphase); zero outside it."""
-    lo, hi = 0.6, 1.0
+    lo, hi = SWING_WINDOW
     if phase < lo or phase > hi:
         return 0.0, 0.0
     u = math.pi * (phase - lo) / (hi - lo)
@@ -169,15 +172,15 @@ def pd_torques(t, q, v, coeffs, params, out):
 
     Args:
         coeffs: the reference's :meth:`~amputee_gait.gait.reference.GaitReference.coefficient_array`.
-        params: the float vector laid out by the ``_P_*`` constants.
+        params: the float vector laid out by ``_P``.
     """
     for i in range(out.shape[0]):
         out[i] = 0.0
-    idx = np.empty(7, dtype=np.int64)
-    for k in range(7):
-        idx[k] = int(params[_P_IDX + k])
-    cycle = params[_P_CYCLE]
-    phase_r = (params[_P_PHASE0] + (t - params[_P_T0]) / cycle) % 1.0
+    idx = np.empty(_P.size - _P.idx, dtype=np.int64)
+    for k in range(idx.shape[0]):
+        idx[k] = int(params[_P.idx + k])
+    cycle = params[_P.cycle]
+    phase_r = (params[_P.phase0] + (t - params[_P.t0]) / cycle) % 1.0
     value = np.empty(3)
     slope = np.empty(3)
     hip_sum = 0.0
@@ -187,24 +190,24 @@ def pd_torques(t, q, v, coeffs, params, out):
         bump, bump_slope = _bump(phase)
         for j in range(3):
             k = 3 * side + j
-            target = value[j] + params[_P_EXTRA + j] * bump
-            rate = (slope[j] + params[_P_EXTRA + j] * bump_slope) / cycle
+            target = value[j] + params[_P.extra + j] * bump
+            rate = (slope[j] + params[_P.extra + j] * bump_slope) / cycle
             if j == 0:
-                target += params[_P_BAL + side] * bump
-                rate += params[_P_BAL + side] * bump_slope / cycle
-            tau = params[_P_K + k] * (target - q[idx[k]]) + params[_P_C + k] * (rate - v[idx[k]])
+                target += params[_P.balance + side] * bump
+                rate += params[_P.balance + side] * bump_slope / cycle
+            tau = params[_P.k + k] * (target - q[idx[k]]) + params[_P.c + k] * (rate - v[idx[k]])
             out[idx[k]] = tau
             if j == 0:
                 hip_sum += tau
-    hat = params[_P_K + 6] * (params[_P_HAT_TARGET] - q[idx[6]]) - params[_P_C + 6] * v[idx[6]]
-    if params[_P_MODE] == 0.0:
+    hat = params[_P.k + 6] * (params[_P.hat_target] - q[idx[6]]) - params[_P.c + 6] * v[idx[6]]
+    if params[_P.mode] == 0.0:
         out[idx[6]] = hat
     else:
         # A hip torque tau turns the thigh about its axis (0,-1,0) and, by
         # reaction, the HAT by +tau about +y, its pitch axis: the hips' torques
         # sum to the torque on the HAT. Shift them, by load share, to sum to `hat`.
         for side in range(2):
-            out[idx[3 * side]] += params[_P_LOAD + side] * (hat - hip_sum)
+            out[idx[3 * side]] += params[_P.load + side] * (hat - hip_sum)
 
 
 class PDTrackingController:
@@ -218,27 +221,27 @@ class PDTrackingController:
         # A view of Pinocchio's COM velocity (indexing data.vcom afresh costs 1.4 us, every step).
         self._com_velocity = self._data.vcom[0]
         self._coeffs = np.ascontiguousarray(reference.coefficient_array())
-        self._p = np.zeros(_N_P)
-        self._p[_P_K : _P_K + 7] = parameters.gains.stiffness_nm_per_rad
-        self._p[_P_C : _P_C + 7] = parameters.gains.damping_nm_s_per_rad
-        self._p[_P_IDX : _P_IDX + 7] = [gait_model.q_index(j) for j in LEG_JOINTS] + [
+        self._p = np.zeros(_P.size)
+        self._p[_P.k : _P.c] = parameters.gains.stiffness_nm_per_rad
+        self._p[_P.c : _P.idx] = parameters.gains.damping_nm_s_per_rad
+        self._p[_P.idx : _P.size] = [gait_model.q_index(j) for j in LEG_JOINTS] + [
             gait_model.q_index("root_pitch")
         ]
-        self._p[_P_CYCLE] = parameters.cycle_s or reference.cycle_s
-        self._p[_P_HAT_TARGET] = parameters.hat_pitch_target_rad
-        self._p[_P_MODE] = HAT_MODES.index(parameters.hat_mode)
-        self._p[_P_EXTRA : _P_EXTRA + 3] = parameters.swing_extra_rad
+        self._p[_P.cycle] = parameters.cycle_s or reference.cycle_s
+        self._p[_P.hat_target] = parameters.hat_pitch_target_rad
+        self._p[_P.mode] = HAT_MODES.index(parameters.hat_mode)
+        self._p[_P.extra : _P.balance] = parameters.swing_extra_rad
         self._loaded = {side: False for side in SIDES}
 
     def reset(self, phase: float = 0.0) -> None:
         """Start the gait phase at ``phase`` (right leg, cycles) at t = 0."""
-        self._p[_P_T0] = 0.0
-        self._p[_P_PHASE0] = phase
-        self._p[_P_BAL : _P_BAL + 2] = 0.0
+        self._p[_P.t0] = 0.0
+        self._p[_P.phase0] = phase
+        self._p[_P.balance : _P.load] = 0.0
 
     def phase(self, t: float) -> float:
         """The right leg's gait phase (cycles, 0..1) at time ``t``."""
-        return (self._p[_P_PHASE0] + (t - self._p[_P_T0]) / self._p[_P_CYCLE]) % 1.0
+        return (self._p[_P.phase0] + (t - self._p[_P.t0]) / self._p[_P.cycle]) % 1.0
 
     def update(self, t: float, q: np.ndarray, v: np.ndarray, grf: np.ndarray, events: list[GaitEvent]) -> None:
         params = self.parameters
@@ -246,21 +249,21 @@ class PDTrackingController:
             if event.kind == "heel_strike":
                 self._loaded[event.side] = True
                 if params.phase_reset:
-                    self._p[_P_T0] = t
-                    self._p[_P_PHASE0] = 0.0 if event.side == "right" else 0.5
+                    self._p[_P.t0] = t
+                    self._p[_P.phase0] = 0.0 if event.side == "right" else 0.5
             else:
                 self._loaded[event.side] = False
         if params.hat_mode == "stance_hip":
             fz_right, fz_left = grf[:, 1].tolist()
             total = fz_right + fz_left
-            self._p[_P_LOAD] = fz_right / total if total > 1.0 else 0.0
-            self._p[_P_LOAD + 1] = fz_left / total if total > 1.0 else 0.0
+            self._p[_P.load] = fz_right / total if total > 1.0 else 0.0
+            self._p[_P.load + 1] = fz_left / total if total > 1.0 else 0.0
         gain = params.balance_velocity_gain_rad_s_per_m
         if gain:
             pin.centerOfMass(self._model, self._data, q, v)
             offset = gain * (self._com_velocity[0] - params.balance_nominal_speed_m_s)
             for s, side in enumerate(SIDES):
-                self._p[_P_BAL + s] = 0.0 if self._loaded[side] else offset
+                self._p[_P.balance + s] = 0.0 if self._loaded[side] else offset
 
     def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
         pd_torques(t, q, v, self._coeffs, self._p, out)

@@ -33,12 +33,14 @@ limit is continuous in the state.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numba
 import numpy as np
 
+from ..conventions import N_CONTACTS, SIDES
 from ..errors import ConfigError
+from ..vector_layout import vector_layout
 
 
 @dataclass(frozen=True)
@@ -77,13 +79,16 @@ class ContactParameters:
             raise ConfigError("contact parameter static_band_m_s must be smaller than static_speed_m_s")
 
     def as_array(self) -> np.ndarray:
-        """The parameters packed for :func:`foot_contact` (order of the fields)."""
-        return np.array(list(vars(self).values()), dtype=np.float64)
+        """The parameters packed for :func:`foot_contact` (layout ``_C``: the fields in order)."""
+        return np.array([getattr(self, name) for name in _C._fields[:-1]], dtype=np.float64)
+
+
+_C = vector_layout("ContactParameterLayout", **{f.name: 1 for f in fields(ContactParameters)})
 
 
 @numba.njit(cache=True)
 def _mu(speed, p):
-    mu_s, mu_d, v_s, band = p[3], p[4], p[5], p[6]
+    mu_s, mu_d, v_s, band = p[_C.mu_static], p[_C.mu_dynamic], p[_C.static_speed_m_s], p[_C.static_band_m_s]
     lo = v_s - band
     if speed <= lo:
         return mu_s
@@ -93,18 +98,14 @@ def _mu(speed, p):
     return mu_s + (mu_d - mu_s) * u * u * (3.0 - 2.0 * u)
 
 
-# Layout of the flat workspace of FeetContact: a numba call costs ~80 ns per
-# argument, more than the contact maths of a foot, so the kernel takes one array.
-_N_SIDES = 2
-_N_POINTS = 5
-_N_PARAMS = 9
-_WS_IDS = 0
-_WS_PARAMS = _WS_IDS + _N_SIDES
-_WS_POINTS = _WS_PARAMS + _N_PARAMS
-_WS_ANCHORS = _WS_POINTS + _N_SIDES * _N_POINTS * 3
-_WS_GRF = _WS_ANCHORS + _N_SIDES * _N_POINTS
-_WS_STATE = _WS_GRF + _N_SIDES * 2
-_WS_SIZE = _WS_STATE + _N_SIDES * _N_POINTS * 3
+# The flat workspace of FeetContact: a numba call costs ~80 ns per argument,
+# more than the contact maths of a foot, so the kernel takes one array.
+_N_SIDES = len(SIDES)
+_N_POINTS = N_CONTACTS
+_WS = vector_layout(
+    "ContactWorkspace", ids=_N_SIDES, params=_C.size, points=_N_SIDES * _N_POINTS * 3, anchors=_N_SIDES * _N_POINTS,
+    grf=_N_SIDES * 2, state=_N_SIDES * _N_POINTS * 3,
+)
 
 
 @numba.njit(cache=True)
@@ -112,19 +113,19 @@ def feet_contact(placements, motions, forces, ws, update_anchors):
     """Contact forces on both feet, written into Pinocchio's external-force vector.
 
     Args:
-        placements: (njoints, 12) joint placements (:func:`~amputee_gait.pinocchio_views.placements_view`).
+        placements: (njoints, 12) joint placements (:func:`~amputee_gait.dynamics.pinocchio_views.placements_view`).
         motions: (njoints, 6) joint velocities, local frames (``data.v``).
         forces: (njoints, 6) external forces, local frames (written for the feet).
         ws: the :class:`FeetContact` workspace.
         update_anchors: re-anchor friction at this state (the start of a time step).
     """
-    p = ws[_WS_PARAMS:_WS_POINTS]
-    points = ws[_WS_POINTS:_WS_ANCHORS].reshape(_N_SIDES, _N_POINTS, 3)
-    anchors = ws[_WS_ANCHORS:_WS_GRF].reshape(_N_SIDES, _N_POINTS)
-    grf = ws[_WS_GRF:_WS_STATE].reshape(_N_SIDES, 2)
-    state = ws[_WS_STATE:_WS_SIZE].reshape(_N_SIDES, _N_POINTS, 3)
+    p = ws[_WS.params:_WS.points]
+    points = ws[_WS.points:_WS.anchors].reshape(_N_SIDES, _N_POINTS, 3)
+    anchors = ws[_WS.anchors:_WS.grf].reshape(_N_SIDES, _N_POINTS)
+    grf = ws[_WS.grf:_WS.state].reshape(_N_SIDES, 2)
+    state = ws[_WS.state:_WS.size].reshape(_N_SIDES, _N_POINTS, 3)
     for s in range(_N_SIDES):
-        j = int(ws[_WS_IDS + s])
+        j = int(ws[_WS.ids + s])
         rot = placements[j, 0:9].reshape(3, 3).T
         foot_contact(rot, placements[j, 9:12], motions[j, 0:3], motions[j, 3:6], points[s], anchors[s], p,
                      update_anchors, forces[j, 0:3], forces[j, 3:6], grf[s], state[s])
@@ -145,14 +146,14 @@ class FeetContact:
         if np.shape(points_local) != (_N_SIDES, _N_POINTS, 3):
             raise ConfigError(f"contact points must have shape {(_N_SIDES, _N_POINTS, 3)}, got {np.shape(points_local)}")
         self.parameters = parameters
-        self.workspace = np.zeros(_WS_SIZE)
+        self.workspace = np.zeros(_WS.size)
         ws = self.workspace
-        ws[_WS_IDS:_WS_PARAMS] = foot_joint_ids
-        self.params = ws[_WS_PARAMS:_WS_POINTS]
-        self.points = ws[_WS_POINTS:_WS_ANCHORS].reshape(_N_SIDES, _N_POINTS, 3)
-        self.anchors = ws[_WS_ANCHORS:_WS_GRF].reshape(_N_SIDES, _N_POINTS)
-        self.grf = ws[_WS_GRF:_WS_STATE].reshape(_N_SIDES, 2)
-        self.point_state = ws[_WS_STATE:_WS_SIZE].reshape(_N_SIDES, _N_POINTS, 3)
+        ws[_WS.ids:_WS.params] = foot_joint_ids
+        self.params = ws[_WS.params:_WS.points]
+        self.points = ws[_WS.points:_WS.anchors].reshape(_N_SIDES, _N_POINTS, 3)
+        self.anchors = ws[_WS.anchors:_WS.grf].reshape(_N_SIDES, _N_POINTS)
+        self.grf = ws[_WS.grf:_WS.state].reshape(_N_SIDES, 2)
+        self.point_state = ws[_WS.state:_WS.size].reshape(_N_SIDES, _N_POINTS, 3)
         self.params[:] = parameters.as_array()
         self.points[:] = points_local
 
@@ -179,7 +180,8 @@ def foot_contact(rot, pos, vlin, omega, points, anchors, p, update_anchors, f_li
         grf: (2,) output, total [forward x, vertical z] ground reaction force, N.
         state: (n, 3) output per point: world x, penetration d (m), F_N (N).
     """
-    k_g, c_max, h, k_t, c_t = p[0], p[1], p[2], p[7], p[8]
+    k_g, c_max, h = p[_C.stiffness_n_per_m], p[_C.damping_max_n_s_per_m], p[_C.damping_depth_m]
+    k_t, c_t = p[_C.tangential_stiffness_n_per_m], p[_C.tangential_damping_n_s_per_m]
     fx_tot = 0.0
     fz_tot = 0.0
     mx = 0.0

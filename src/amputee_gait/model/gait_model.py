@@ -130,7 +130,7 @@ def validate_urdf(path: Path, required_links: tuple[str, ...] = ()) -> None:
         got = _floats(axis_el.get("xyz") if axis_el is not None else "1 0 0", 3, f"joint {name!r} axis", path)
         if not np.allclose(got, axis):
             raise ModelError(
-                f"{path}: joint {name!r} axis is {got}, expected {axis} (clinical sign convention, DESIGN.md)"
+                f"{path}: joint {name!r} axis is {got}, expected {axis} (the clinical sign convention)"
             )
         child = joint.find("child")
         child_name = child.get("link") if child is not None else None

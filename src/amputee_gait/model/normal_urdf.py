@@ -1,6 +1,6 @@
 """Build the normal 7-segment biped as a URDF (yourdfpy objects -> XML).
 
-Conventions (DESIGN.md): x forward, z up, y to the subject's left; clinical angle
+Conventions (the project's design conventions): x forward, z up, y to the subject's left; clinical angle
 signs, hence axes hip (0,-1,0), knee (0,1,0), ankle (0,-1,0), root pitch (0,1,0).
 All joint angles zero is upright standing with the feet flat. The planar root is
 three joints ``root_x``, ``root_z``, ``root_pitch`` through tiny-mass links so

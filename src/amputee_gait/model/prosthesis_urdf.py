@@ -7,7 +7,7 @@ swapping URDF files. The thigh keeps the intact segment's parameters: the
 residual limb is lighter than a thigh but the socket makes up much of the
 difference, and the paper does not give either.
 
-Mechanism frames (paper Table 2; DESIGN.md), all on the prosthetic side ``S``:
+Mechanism frames (paper Table 2), all on the prosthetic side ``S``:
 
 * ``S_knee_damper_upper`` on the thigh (socket), ``a`` = 0.031 m behind the knee
   axis (beta = pi/2 from the hip-knee line); ``S_knee_damper_lower`` on the

@@ -2,7 +2,7 @@
 
 Layout (``jobs/normal.toml`` is a complete example)::
 
-    kind = "normal"          # which problem: normal | quadratic (a test problem)
+    kind = "normal"          # which problem: normal | prosthesis | quadratic (a test problem)
     seed = 1                 # seeds differential evolution; same seed, same result
     [model] ...              # \\
     [parameters] ...         #  } the kind's own sections (see its module)
@@ -40,7 +40,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..errors import ConfigError
-from ..optimisation import analytic, normal, prosthesis
+from . import analytic, normal, prosthesis
 from .problem import Problem
 from .toml_tables import Table
 

@@ -1,6 +1,6 @@
 """What an optimisation problem is to the search: named bounded parameters and a picklable cost.
 
-A problem kind (``normal`` now, ``prosthesis`` later) supplies an object that
+A problem kind (``normal``, ``prosthesis``, or the test problem ``quadratic``) supplies an object that
 satisfies :class:`Problem`. It travels to worker processes and Dask workers by
 pickle, once per evaluation, so it holds only small configuration (names,
 numbers, file paths); anything expensive, such as a loaded model, it caches per

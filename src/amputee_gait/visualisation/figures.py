@@ -88,7 +88,7 @@ def joint_angles_figure(result: SimulationResult, reference: GaitReference) -> F
     """HAT pitch and hip, knee, ankle angles of each side (mean ± SD over the analysed strides) vs the reference.
 
     The reference's mean ± SD (Winter's between-subject SD) is drawn for the
-    three joints; the reference has no HAT curve (DESIGN.md: the HAT is held
+    three joints; the reference has no HAT curve (the design conventions: the HAT is held
     near upright).
     """
     strides = analysed_strides(result, reference)
@@ -202,14 +202,9 @@ def grf_figure(result: SimulationResult, reference: GaitReference, body_mass_kg:
 
 
 def _history_costs(history) -> list[tuple[str, float]]:
-    """(phase, best cost) per entry of result.json's history: numbers, or objects with ``best_cost``."""
-    costs = []
-    for entry in history:
-        if isinstance(entry, dict) and isinstance(entry.get("best_cost"), (int, float)):
-            costs.append((str(entry.get("phase", "")), float(entry["best_cost"])))
-        elif isinstance(entry, (int, float)) and not isinstance(entry, bool):
-            costs.append(("", float(entry)))
-    return costs
+    """(phase, best cost) per entry of result.json's history (objects with ``phase`` and ``best_cost``)."""
+    return [(str(entry.get("phase", "")), float(entry["best_cost"])) for entry in history
+            if isinstance(entry, dict) and isinstance(entry.get("best_cost"), (int, float))]
 
 
 def _evaluation_costs(path: Path) -> np.ndarray:
