@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 import pytest
 
 from amputee_gait.gait.reference import load_reference
@@ -18,3 +21,13 @@ def gm():
 def ref():
     """Winter (1991) natural cadence, the default reference."""
     return load_reference()
+
+
+@pytest.fixture(scope="session")
+def readme_summary_fields() -> list[str]:
+    """The fields the README promises in every walk's summary (its "**Summaries** give ..." sentence)."""
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    sentence = re.search(r"\*\*Summaries\*\* give (.*?)\.\n", text, re.DOTALL).group(1)
+    fields = re.findall(r"`(\w+)`", sentence)
+    assert len(fields) >= 8, sentence
+    return fields

@@ -34,10 +34,9 @@ def test_simulate_writes_the_documented_trajectory(walk_dir):
     assert 0.8 * 75 * 9.81 < grf[:, :, 1].sum(axis=1).mean() < 1.2 * 75 * 9.81
 
 
-def test_simulate_summary_has_the_documented_keys(walk_dir):
+def test_simulate_summary_has_the_documented_keys(walk_dir, readme_summary_fields):
     summary = json.loads((walk_dir / "summary.json").read_text())
-    for key in ("fell", "duration_s", "cycles_completed", "mean_speed_m_s", "stride_time_s", "rms_error_deg",
-                "residual_hat_rms_nm"):
+    for key in readme_summary_fields:
         assert key in summary
     assert summary["fell"] is False
     assert summary["cycles_completed"] == 3

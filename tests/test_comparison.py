@@ -40,7 +40,8 @@ def test_the_variant_is_a_different_prosthesis(variant):
     assert gm.model.inertias[gm.joint_id("left_knee")].mass == pytest.approx(0.9 + 0.4)
 
 
-def test_compare_runs_a_urdf_variant_without_code_changes(variant, params_file, tmp_path, capsys):
+def test_compare_runs_a_urdf_variant_without_code_changes(variant, params_file, tmp_path, capsys,
+                                                          readme_summary_fields):
     out = tmp_path / "cmp"
     argv = ["compare", "--out", str(out), "--model", str(variant), "--model", "transfemoral",
             "--prosthesis", str(params_file), "--cycles", "3", "--quiet"]
@@ -58,6 +59,9 @@ def test_compare_runs_a_urdf_variant_without_code_changes(variant, params_file, 
         assert entry["paper_knee_mean_abs_diff_deg"] == 5.9
         assert entry["paper_ankle_mean_abs_diff_deg"] == 11.0
     assert comparison["normal"]["cycles_completed"] == 3
+    for entry in (comparison["normal"], *entries.values()):  # one summary schema for every walk
+        assert set(readme_summary_fields) <= set(entry)
+        assert entry["peak_vertical_grf_bw"] > 0.9 and entry["duration_s"] > 2.0  # carried the body, walked
     assert (out / "normal" / "trajectory.npz").is_file()
     assert (out / "hydraulic_at_variant" / "trajectory.npz").is_file()
     assert "hydraulic@variant" in table and "5.9" in table

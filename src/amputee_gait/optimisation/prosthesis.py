@@ -44,6 +44,7 @@ from ..dynamics.simulation import SimulationOptions
 from ..errors import AmputeeGaitError, ConfigError
 from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
 from ..gait.reference import GaitReference, load_reference
+from ..gait.walk_summary import walk_summary
 from ..io import write_json
 from ..model.gait_model import GaitModel, shipped_models
 from ..model.prosthetic_model import load_prosthetic_model
@@ -147,10 +148,7 @@ class ProsthesisDesignProblem:
             "fall_penalty_deg": penalty,
             "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
             "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
-            "status": walk.result.status,
-            "duration_s": walk.result.duration_s,
-            "cycles_completed": walk.metrics.cycles_completed,
-            "mean_speed_m_s": walk.metrics.mean_speed_m_s,
+            **walk_summary(walk.result, walk.metrics),
         }
         return Evaluation(cost=float(difference + penalty), metrics=metrics)
 

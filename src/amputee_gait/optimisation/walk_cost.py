@@ -15,6 +15,9 @@ All terms are in degrees, so they add up: ::
   pays P x (1 - strides completed / planned).
 * ``effort_rms_nm``: RMS of the six leg joints' torques over the whole walk, N*m.
 * ``residual_hat_rms_nm``: RMS of the HAT torque applied from the world, N*m.
+
+The terms are logged after the walk's summary (:func:`~amputee_gait.gait.walk_summary.walk_summary`),
+with ``hat_pitch_rms_deg``, the ``hat`` error above.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from ..conventions import JOINT_KINDS, LEG_JOINTS
 from ..dynamics.simulation import SimulationResult
 from ..gait.metrics import compute_metrics
 from ..gait.reference import GaitReference
+from ..gait.walk_summary import walk_summary
 from .toml_tables import Table
 
 WEIGHTED_JOINTS = LEG_JOINTS + ("hat",)
@@ -90,16 +94,12 @@ def walk_cost(
     cost = (tracking + penalty + weights.effort_weight_deg_per_nm * effort
             + weights.residual_hat_weight_deg_per_nm * residual)
     terms = {
+        **walk_summary(result, metrics),
         "tracking_deg": tracking,
         "fall_penalty_deg": penalty,
         "effort_rms_nm": effort,
-        "residual_hat_rms_nm": residual,
-        "rms_error_deg": errors,
-        "status": result.status,
-        "duration_s": result.duration_s,
-        "cycles_completed": metrics.cycles_completed,
-        "mean_speed_m_s": metrics.mean_speed_m_s,
-        "stride_time_s": metrics.stride_time_s,
+        "residual_hat_rms_nm": residual,  # as the cost counts it: 0, not NaN, without a HAT torque
+        "hat_pitch_rms_deg": errors["hat"],
     }
     return float(cost), terms
 

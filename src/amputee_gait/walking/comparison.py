@@ -16,6 +16,7 @@ from ..control.knees.registry import mechanisms
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.metrics import compute_metrics
 from ..gait.reference import load_reference
+from ..gait.walk_summary import walk_summary
 from ..io import write_json
 from ..model.gait_model import load_model
 from ..model.prosthetic_model import load_prosthetic_model
@@ -29,20 +30,6 @@ from .runs import format_number, progress_bar
 from .walk import simulate_walk, walk_options
 
 DEFAULT_PROSTHETIC_MODEL = "transfemoral"
-
-
-def _walk_entry(result, metrics) -> dict:
-    return {
-        "fell": result.fell,
-        "status": result.status,
-        "reason": result.reason,
-        "cycles_completed": metrics.cycles_completed,
-        "mean_speed_m_s": metrics.mean_speed_m_s,
-        "stride_time_s": metrics.stride_time_s,
-        "residual_hat_rms_nm": metrics.residual_hat_rms_nm,
-        "mean_abs_error_deg": metrics.mean_abs_error_deg,
-        "rms_error_deg": metrics.rms_error_deg,
-    }
 
 
 def run_comparison(
@@ -80,7 +67,7 @@ def run_comparison(
         metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
         normal_entry = {"model": str(normal_model.path), "gains": str(normal_gains or DEFAULT_GAINS),
-                        **_walk_entry(result, metrics)}
+                        **walk_summary(result, metrics)}
         write_json(out_dir / "normal" / "summary.json", normal_entry)
         done = 1
         tick(done)
@@ -103,7 +90,7 @@ def run_comparison(
                     "paper_knee_mean_abs_diff_deg": mechanisms()[prosthesis.knee].paper_knee_mean_abs_diff_deg,
                     "paper_ankle_mean_abs_diff_deg": (PAPER_ANKLE_MEAN_ABS_DIFF_DEG if
                                                       mechanisms()[prosthesis.knee].paper_figure else None),
-                    **_walk_entry(walk.result, walk.metrics),
+                    **walk_summary(walk.result, walk.metrics),
                     "prosthesis": prosthesis.to_dict(),
                 }
                 entries[label] = entry

@@ -12,6 +12,7 @@ from ..control.gains_file import DEFAULT_GAINS, load_gains
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.metrics import compute_metrics
 from ..gait.reference import load_reference
+from ..gait.walk_summary import walk_summary
 from ..io import write_json
 from ..model.gait_model import load_model
 from .walk import simulate_walk, walk_options
@@ -36,20 +37,8 @@ def run_normal_walk(
         result = simulate_walk(gait_model, ref, parameters, options, progress=update)
     metrics = compute_metrics(result, ref, gait_model.total_mass_kg)
     summary = {
-        "fell": result.fell,
-        "status": result.status,
-        "reason": result.reason,
-        "duration_s": result.duration_s,
+        **walk_summary(result, metrics),
         "cycles_requested": cycles,
-        "cycles_completed": metrics.cycles_completed,
-        "mean_speed_m_s": metrics.mean_speed_m_s,
-        "stride_time_s": metrics.stride_time_s,
-        "rms_error_deg": metrics.rms_error_deg,
-        "mean_abs_error_deg": metrics.mean_abs_error_deg,
-        "residual_hat_rms_nm": metrics.residual_hat_rms_nm,
-        "peak_vertical_grf_bw": metrics.peak_vertical_grf_bw,
-        "vertical_grf_correlation": metrics.vertical_grf_correlation,
-        "analysed_strides": metrics.analysed_strides,
         "model": str(gait_model.path),
         "reference": ref.name,
         "gains": str(gains or DEFAULT_GAINS),
