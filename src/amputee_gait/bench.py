@@ -17,6 +17,8 @@ from .control.pd_tracking import PDTrackingController
 from .dynamics.simulation import SimulationOptions, Simulator
 from .gait.reference import load_reference
 from .model.gait_model import load_model
+from .model.prosthetic_model import load_prosthetic_model
+from .walking.prosthesis_walk import SHIPPED_PROSTHESES, shipped_prosthesis, simulate_prosthesis
 from .walking.walk import initial_state, simulate_walk
 
 
@@ -47,6 +49,7 @@ def run_benchmark(model="normal", walk_s: float = 5.0) -> dict:
     start = time.perf_counter()
     result = simulate_walk(gait_model, reference, parameters, options)
     wall = time.perf_counter() - start
+    amputee = _amputee_walk_speeds(walk_s)
     return {
         "aba_us": round(aba_us, 3),
         "rhs_us": round(rhs_us, 3),
@@ -55,9 +58,25 @@ def run_benchmark(model="normal", walk_s: float = 5.0) -> dict:
         "rhs_over_aba": round(rhs_us / aba_us, 3),
         "walk_status": result.status,
         "walk_simulated_s": round(result.duration_s, 3),
+        **{f"amputee_{knee}_sim_s_per_wall_s": speed for knee, speed in amputee.items()},
         "dt_s": dt,
         "pinocchio": pin.__version__,
     }
+
+
+def _amputee_walk_speeds(walk_s: float) -> dict[str, float]:
+    """Simulated seconds per wall second of the amputee walk with each shipped prosthesis (transfemoral model)."""
+    gait_model, side = load_prosthetic_model("transfemoral")
+    reference = load_reference()
+    cycles = max(1, round(walk_s / reference.cycle_s))
+    speeds = {}
+    for knee in SHIPPED_PROSTHESES:
+        prosthesis, _ = shipped_prosthesis(knee)
+        simulate_prosthesis(gait_model, side, reference, prosthesis, 1)  # compile (or load) its kernel first
+        start = time.perf_counter()
+        walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles)
+        speeds[knee] = round(walk.result.duration_s / (time.perf_counter() - start), 3)
+    return speeds
 
 
 def format_benchmark(figures: dict) -> str:
