@@ -28,6 +28,8 @@ def test_the_study_writes_the_comparison_and_every_walk(study):
         assert (study / knee / "trajectory.npz").is_file()
     assert (study / "normal" / "trajectory.npz").is_file()
     assert comparison["paper"]["knee_mean_abs_diff_deg"] == {"hydraulic": 5.9, "elastic": 11.6, "friction": 13.2}
+    # A knee the paper did not study is in the study all the same, with no paper figure (and no KeyError).
+    assert comparison["prostheses"]["mpk"]["paper_knee_mean_abs_diff_deg"] is None
 
 
 def test_the_report_links_its_figures_replay_and_table(study):
@@ -38,6 +40,7 @@ def test_the_report_links_its_figures_replay_and_table(study):
         assert (study / src).is_file() and (study / src).stat().st_size > 10_000
     assert 'src="replay.html"' in page and (study / "replay.html").is_file()
     assert "Fig. 8" in page and "5.9" in page
+    assert "<td>mpk</td>" in page and (study / "figures" / "mpk_joint_angles.png").is_file()
     assert "http://" not in page and "https://" not in page  # opens offline
 
 

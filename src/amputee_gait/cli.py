@@ -46,7 +46,7 @@ def _add_compare(sub) -> None:
     p.add_argument("--model", action="append", default=None, metavar="URDF",
                    help="prosthetic model (shipped name or URDF path); repeatable (default: transfemoral)")
     p.add_argument("--prosthesis", action="append", type=Path, default=None, metavar="PARAMS",
-                   help="prosthesis parameter file; repeatable (default: the three shipped optimised prostheses)")
+                   help="prosthesis parameter file; repeatable (default: every shipped optimised prosthesis)")
     p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles per walk (default 10)")
     p.add_argument("--gains", type=Path, default=None,
                    help="normal-walk gains, also driving the intact joints (default: the shipped gains)")
@@ -61,7 +61,7 @@ def _add_reproduce(sub) -> None:
     p.add_argument("--out", type=Path, required=True, help="output folder (report.html, comparison.json, walks)")
     p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles per walk (default 10)")
     p.add_argument("--from-scratch", action="store_true",
-                   help="rerun the four optimisation jobs first (long; run again to resume)")
+                   help="rerun the optimisation jobs first (long; run again to resume)")
     p.add_argument("--workers", type=positive_int, default=2, help="processes for --from-scratch (default 2)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(handler=_run_reproduce)

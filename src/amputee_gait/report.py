@@ -1,11 +1,12 @@
 """``amputee-gait reproduce``: the paper's study on the shipped defaults, as one HTML report.
 
-The study is: the normal walk (shipped gains) and the three prostheses (shipped
-optimised designs), compared with the paper's published figures; every figure
-of a run (joint angles vs Winter, stick figure, GRF), the prosthetic knee and
-ankle vs normal (the paper's Fig. 8), the optimisations' convergence, and a
-self-contained replay of all four walks side by side. ``--from-scratch`` first
-reruns the four optimisation jobs (long; resumable: run it again to continue).
+The study is: the normal walk (shipped gains) and every shipped prosthesis (one
+optimised design per knee mechanism), compared with the paper's published
+figures; every figure of a run (joint angles vs Winter, stick figure, GRF), the
+prosthetic knee and ankle vs normal (the paper's Fig. 8), the optimisations'
+convergence, and a self-contained replay of all the walks side by side.
+``--from-scratch`` first reruns the optimisation jobs, the normal gains' and each
+prosthesis' (long; resumable: run it again to continue).
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ REPLAY_FILE = "replay.html"
 
 
 def _run_jobs(out_dir: Path, workers: int, show_progress: bool) -> tuple[Path, list[Path]]:
-    """Run the four shipped jobs into ``out_dir/optimisation``; return the gains and prosthesis files."""
+    """Run the shipped jobs into ``out_dir/optimisation``; return the gains and prosthesis files."""
     from .optimisation.jobs import load_job
     from .optimisation.parallel import open_map
     from .optimisation.search import run_job

@@ -129,9 +129,12 @@ def comparison_rows(comparison: dict) -> list[tuple[str, ...]]:
     rows = [("normal (PD tracking)", num(normal["mean_abs_error_deg"][f"{side}_knee"]), "",
              num(normal["mean_abs_error_deg"][f"{side}_ankle"]), "", str(normal["cycles_completed"]),
              "yes" if normal["fell"] else "no")]
+    def paper(x):  # blank where the paper has no figure (a knee it did not study)
+        return "" if x is None else num(x)
+
     for label, e in comparison["prostheses"].items():
-        rows.append((label, num(e["knee_mean_abs_diff_deg"]), num(e["paper_knee_mean_abs_diff_deg"]),
-                     num(e["ankle_mean_abs_diff_deg"]), num(e["paper_ankle_mean_abs_diff_deg"]),
+        rows.append((label, num(e["knee_mean_abs_diff_deg"]), paper(e["paper_knee_mean_abs_diff_deg"]),
+                     num(e["ankle_mean_abs_diff_deg"]), paper(e["paper_ankle_mean_abs_diff_deg"]),
                      str(e["cycles_completed"]), "yes" if e["fell"] else "no"))
     return rows
 
