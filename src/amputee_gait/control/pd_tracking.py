@@ -43,6 +43,8 @@ from ..model.gait_model import GaitModel
 from ..vector_layout import vector_layout
 
 ACTUATED = (*LEG_JOINTS, "hat")
+# ACTUATED as the kernel walks it: per side, hip-knee-ankle (hip first), then the HAT.
+_N_SIDES, _N_KINDS, _HAT = len(SIDES), len(JOINT_KINDS), len(LEG_JOINTS)
 HAT_MODES = ("residual", "stance_hip")
 SWING_WINDOW = (0.6, 1.0)
 
@@ -184,12 +186,12 @@ def pd_torques(t, q, v, coeffs, params, out):
     value = np.empty(3)
     slope = np.empty(3)
     hip_sum = 0.0
-    for side in range(2):
+    for side in range(_N_SIDES):
         phase = (phase_r + 0.5 * side) % 1.0
         _fourier(coeffs, phase, value, slope)
         bump, bump_slope = _bump(phase)
-        for j in range(3):
-            k = 3 * side + j
+        for j in range(_N_KINDS):
+            k = _N_KINDS * side + j
             target = value[j] + params[_P.extra + j] * bump
             rate = (slope[j] + params[_P.extra + j] * bump_slope) / cycle
             if j == 0:
@@ -199,15 +201,15 @@ def pd_torques(t, q, v, coeffs, params, out):
             out[idx[k]] = tau
             if j == 0:
                 hip_sum += tau
-    hat = params[_P.k + 6] * (params[_P.hat_target] - q[idx[6]]) - params[_P.c + 6] * v[idx[6]]
+    hat = params[_P.k + _HAT] * (params[_P.hat_target] - q[idx[_HAT]]) - params[_P.c + _HAT] * v[idx[_HAT]]
     if params[_P.mode] == 0.0:
-        out[idx[6]] = hat
+        out[idx[_HAT]] = hat
     else:
         # A hip torque tau turns the thigh about its axis (0,-1,0) and, by
         # reaction, the HAT by +tau about +y, its pitch axis: the hips' torques
         # sum to the torque on the HAT. Shift them, by load share, to sum to `hat`.
-        for side in range(2):
-            out[idx[3 * side]] += params[_P.load + side] * (hat - hip_sum)
+        for side in range(_N_SIDES):
+            out[idx[_N_KINDS * side]] += params[_P.load + side] * (hat - hip_sum)
 
 
 class PDTrackingController:
