@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 from amputee_gait.cli import main
-from amputee_gait.io import DEFAULT_GAINS, load_gains_file
-from amputee_gait.prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
+from amputee_gait.control.gains_file import DEFAULT_GAINS, load_gains_file
+from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
 
 GAINS = json.loads(DEFAULT_GAINS.read_text())
 # A normal-gait job of one walk per evaluation; the tests below never run an evaluation.
@@ -114,7 +114,7 @@ PROSTHESIS_CASES = [
     ("prosthesis.stop_damping_nm_s_per_rad", -30.0, "prosthesis.stop_damping_nm_s_per_rad = -30.0"),
     ("prosthesis.ankle_rest_rad", math.nan, "prosthesis.ankle_rest_rad = nan"),
     ("prosthesis.ankle_rest_rad", 3.0, "prosthesis.ankle_rest_rad = 3.0: expected a finite number in [-0.6, 0.6]"),
-    ("prosthesis.knee", "pneumatic", "prosthesis.knee = 'pneumatic': expected one of 'hydraulic'"),
+    ("prosthesis.knee", "pneumatic", "prosthesis.knee = 'pneumatic': expected one of 'elastic', 'friction', 'hydraulic', 'mpk'"),
     ("prosthesis.knee_stance", True, "prosthesis.knee_stance = true"),
     ("prosthesis.knee_stance", "1e5", "prosthesis.knee_stance = '1e5'"),
     ("prosthesis.friction_regularisation_rad_s", 0.0, "prosthesis.friction_regularisation_rad_s = 0.0"),
@@ -177,18 +177,12 @@ def test_the_shipped_files_are_complete(tmp_path):
 
 
 def test_a_parameter_missing_from_the_declaration_cannot_go_unchecked():
-    from amputee_gait.controllers.parameter_declarations import GAINS_FIELDS
+    from amputee_gait.control.parameter_declarations import GAINS_FIELDS
     from amputee_gait.parameter_fields import check_values
 
     with pytest.raises(TypeError, match="declare every parameter"):
         check_values({"stiffness_nm_per_rad": (1.0,) * 7, "damping_nm_s_per_rad": (1.0,) * 7, "new_gain": 1.0},
                      GAINS_FIELDS, "gains")
-
-
-def test_the_knee_kinds_declared_are_the_kernels(tmp_path):
-    from amputee_gait.controllers import knee, parameter_declarations
-
-    assert parameter_declarations.KNEE_KINDS == knee.KNEE_KINDS
 
 
 def test_the_parameter_documentation_is_generated_from_the_declaration():
@@ -342,7 +336,7 @@ PROSTHESIS_JOB = textwrap.dedent("""\
 @pytest.fixture()
 def started_job(tmp_path):
     """A prosthesis job whose output folder holds its job record, as after a kill -9 at the first evaluation."""
-    from amputee_gait.model import shipped_models
+    from amputee_gait.model.gait_model import shipped_models
     from amputee_gait.optimisation.jobs import load_job
     from amputee_gait.optimisation.run_folder import prepare_run_folder
 
@@ -425,7 +419,7 @@ def test_a_resume_with_a_changed_reference_csv_is_refused(tmp_path, capsys):
 # --- the classes refused before this corpus existed: URDFs, job files, reference CSVs, flags, schedulers -------
 
 def _bad_urdf(tmp_path: Path) -> str:
-    from amputee_gait.model import shipped_models
+    from amputee_gait.model.gait_model import shipped_models
 
     path = tmp_path / "heavy.urdf"
     path.write_text(shipped_models()["normal"].read_text().replace('<mass value="', '<mass value="kg', 1))

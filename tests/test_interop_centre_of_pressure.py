@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.contact import ContactParameters, foot_contact
+from amputee_gait.dynamics.contact import ContactParameters, foot_contact
 from amputee_gait.interop.centre_of_pressure import centre_of_pressure, contact_point_states
 from amputee_gait.interop.run_input import load_run
 

@@ -13,7 +13,7 @@ import pytest
 from amputee_gait.cli import main
 from amputee_gait.interop.gait_lab_csv import gait_lab_csv_text
 from amputee_gait.interop.run_input import load_run
-from amputee_gait.prosthesis_walk import SHIPPED_PROSTHESES
+from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES
 
 
 def _read_csv(text: str):

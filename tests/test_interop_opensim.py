@@ -11,7 +11,7 @@ from amputee_gait.interop.opensim_export import export_opensim, grf_labels
 from amputee_gait.interop.osim_model import OURS_TO_OPENSIM, osim_model_xml
 from amputee_gait.interop.run_input import load_run
 from amputee_gait.interop.storage_files import read_storage
-from amputee_gait.model import load_model
+from amputee_gait.model.gait_model import load_model
 
 osim = pytest.importorskip("opensim", reason='OpenSim round trips need pip install ".[opensim]"')
 

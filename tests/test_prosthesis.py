@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 
@@ -10,24 +9,20 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.controllers.amputee import AmputeeController
-from amputee_gait.controllers.knee import (
-    KneeGeometry,
-    damper_length,
-    damper_length_from_frames,
-    knee_mechanism_torque,
-    spring_length,
-)
-from amputee_gait.controllers.prosthesis import ProsthesisParameters, StanceSwitch
+from amputee_gait.cli import main as cli_main
+from amputee_gait.control.amputee import AmputeeController
+from amputee_gait.control.gains_file import load_gains
+from amputee_gait.control.knees.geometry import KneeGeometry, damper_length, damper_length_from_frames, spring_length
+from amputee_gait.control.knees.registry import mechanisms
+from amputee_gait.control.prosthesis import ProsthesisParameters, StanceSwitch
+from amputee_gait.dynamics.simulation import SimulationOptions, Simulator
 from amputee_gait.errors import ConfigError, ModelError
-from amputee_gait.io import load_gains
-from amputee_gait.prosthesis_urdf import ProsthesisGeometry, load_prosthetic_model
-from amputee_gait.reference import load_reference
-from amputee_gait.simulation import SimulationOptions, Simulator
-from amputee_gait.walk import simulate_with_controller
+from amputee_gait.gait.reference import load_reference
+from amputee_gait.model.prosthesis_urdf import ProsthesisGeometry
+from amputee_gait.model.prosthetic_model import load_prosthetic_model
+from amputee_gait.walking.walk import simulate_with_controller
 
 ROOT = Path(__file__).resolve().parents[1]
-HYDRAULIC, ELASTIC, FRICTION = 0, 1, 2
 THETAS = np.radians(np.linspace(-5.0, 80.0, 18))
 
 
@@ -42,13 +37,21 @@ def geometry(prosthetic):
     return KneeGeometry.from_model(gm, side).as_array()
 
 
-def test_committed_transfemoral_urdf_is_what_the_generator_writes(tmp_path):
-    spec = importlib.util.spec_from_file_location("gen", ROOT / "tools" / "generate_prosthesis_urdf.py")
-    gen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(gen)
+def knee_torque(knee, theta, rate, geometry, coefficient, rest_rad=0.0, omega_rad_s=0.1, max_force_n=4000.0):
+    """The torque of mechanism ``knee`` with one coefficient in both phases, through its own schedule."""
+    params = ProsthesisParameters(knee=knee, knee_stance=coefficient, knee_swing=coefficient,
+                                  elastic_rest_knee_rad=rest_rad, friction_regularisation_rad_s=omega_rad_s,
+                                  damper_max_force_n=max_force_n)
+    mechanism = mechanisms()[knee]
+    return mechanism.torque(theta, rate, geometry, mechanism.schedule(params, geometry).k)
+
+
+def test_committed_transfemoral_urdf_is_what_the_model_command_writes(tmp_path):
     out = tmp_path / "t.urdf"
-    assert gen.main(["--out", str(out)]) == 0
-    assert out.read_bytes() == (ROOT / "urdf" / "transfemoral.urdf").read_bytes()
+    assert cli_main(["model", "prosthesis", "--out", str(out)]) == 0
+    assert out.read_bytes() == (ROOT / "urdf" / "transfemoral.urdf").read_bytes(), (
+        "urdf/transfemoral.urdf is stale: run `python tools/regenerate_shipped_models.py` and commit it"
+    )
 
 
 def test_prosthetic_leg_has_the_prosthesis_masses_and_the_table2_geometry(prosthetic, geometry):
@@ -100,27 +103,27 @@ def test_damper_length_and_rate_agree_with_pinocchio_frame_kinematics(prosthetic
         assert slope * v[knee] == pytest.approx(rate, rel=1e-9, abs=1e-12)
 
 
-@pytest.mark.parametrize("kind, coefficient", [(HYDRAULIC, 1e6), (FRICTION, 20.0)])
+@pytest.mark.parametrize("kind, coefficient", [("hydraulic", 1e6), ("friction", 20.0)])
 def test_damper_and_friction_never_generate_energy(kind, coefficient, geometry):
     rng = np.random.default_rng(5)
     for _ in range(500):
         theta, rate = rng.uniform(-0.1, 1.4), rng.normal(0.0, 4.0)
-        tau = knee_mechanism_torque(kind, theta, rate, geometry, coefficient, 0.0, 0.1, 4000.0)
+        tau = knee_torque(kind, theta, rate, geometry, coefficient)
         assert tau * rate <= 0.0
 
 
 def test_hydraulic_torque_is_the_orifice_law_below_the_relief_force(geometry):
     theta, rate, c = 0.4, 1.5, 2e5
     _, dl = damper_length(theta, geometry)
-    tau = knee_mechanism_torque(HYDRAULIC, theta, rate, geometry, c, 0.0, 0.1, 1e9)
+    tau = knee_torque("hydraulic", theta, rate, geometry, c, max_force_n=1e5)
     assert tau == pytest.approx(-c * abs(dl) ** 3 * rate * abs(rate), rel=1e-12)
-    capped = knee_mechanism_torque(HYDRAULIC, theta, 50.0, geometry, c, 0.0, 0.1, 1000.0)
+    capped = knee_torque("hydraulic", theta, 50.0, geometry, c, max_force_n=1000.0)
     assert abs(capped) == pytest.approx(1000.0 * abs(dl), rel=1e-12)
 
 
 def test_spring_torque_is_zero_at_rest_and_derives_from_a_potential(geometry):
     k, rest = 3000.0, math.radians(10.0)
-    assert knee_mechanism_torque(ELASTIC, rest, 0.0, geometry, k, rest, 0.1, 0.0) == pytest.approx(0.0, abs=1e-12)
+    assert knee_torque("elastic", rest, 0.0, geometry, k, rest) == pytest.approx(0.0, abs=1e-12)
     rest_length = spring_length(rest, geometry)[0]
 
     def energy(theta):
@@ -128,10 +131,10 @@ def test_spring_torque_is_zero_at_rest_and_derives_from_a_potential(geometry):
 
     h = 1e-6
     for theta in THETAS:
-        tau = knee_mechanism_torque(ELASTIC, theta, 0.7, geometry, k, rest, 0.1, 0.0)
+        tau = knee_torque("elastic", theta, 0.7, geometry, k, rest)
         assert tau == pytest.approx(-(energy(theta + h) - energy(theta - h)) / (2 * h), rel=1e-5, abs=1e-7)
     # An extension aid: flexing the knee beyond rest is resisted.
-    assert knee_mechanism_torque(ELASTIC, math.radians(60), 0.0, geometry, k, rest, 0.1, 0.0) < 0.0
+    assert knee_torque("elastic", math.radians(60), 0.0, geometry, k, rest) < 0.0
 
 
 class _SpringOnly:
@@ -143,7 +146,7 @@ class _SpringOnly:
             stop_damping_nm_s_per_rad=0.0, ankle_stiffness_stance_nm_per_rad=0.0, ankle_stiffness_swing_nm_per_rad=0.0,
             ankle_damping_stance_nm_s_per_rad=0.0, ankle_damping_swing_nm_s_per_rad=0.0,
         )
-        from amputee_gait.controllers.prosthesis import ProsthesisController
+        from amputee_gait.control.prosthesis import ProsthesisController
 
         self.prosthesis = ProsthesisController(gm, side, params)
 
@@ -217,14 +220,13 @@ def amputee_walks(prosthetic):
 def test_dissipative_knees_absorb_power_at_every_sample_of_a_walk(knee, amputee_walks, prosthetic, geometry):
     _, side = prosthetic
     result, params = amputee_walks[knee]
-    kind = {"hydraulic": HYDRAULIC, "friction": FRICTION}[knee]
     column = result.column(f"{side}_knee")
     rates = result.v[:, column]
     assert np.abs(rates).max() > 1.0  # the knee really moved
     for theta, rate in zip(result.q[:, column], rates):
         for coefficient in (params.knee_stance, params.knee_swing):
-            tau = knee_mechanism_torque(kind, theta, rate, geometry, coefficient, 0.0,
-                                        params.friction_regularisation_rad_s, params.damper_max_force_n)
+            tau = knee_torque(knee, theta, rate, geometry, coefficient, 0.0, params.friction_regularisation_rad_s,
+                              params.damper_max_force_n)
             assert tau * rate <= 0.0
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from amputee_gait.controllers.parameter_declarations import CONTROLLER_FIELDS, PROSTHESIS_FIELDS
+from amputee_gait.control.parameter_declarations import CONTROLLER_FIELDS, PROSTHESIS_FIELDS
 from amputee_gait.parameter_fields import markdown_table
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "docs" / "parameter_files.md"

@@ -15,6 +15,7 @@ from . import __version__
 from .argtypes import positive_float, positive_int
 from .errors import AmputeeGaitError, ConfigError
 from .interop.commands import add_export_option, add_export_parser, check_export_formats, export_walks
+from .model.commands import add_model_parser
 from .optimisation.commands import add_optimise_parser
 from .output_paths import check_output_folder
 from .visualisation.commands import add_plot_parser, add_replay_parser
@@ -52,7 +53,7 @@ def _add_compare(sub) -> None:
     p.add_argument("--model", action="append", default=None, metavar="URDF",
                    help="prosthetic model (shipped name or URDF path); repeatable (default: transfemoral)")
     p.add_argument("--prosthesis", action="append", type=Path, default=None, metavar="PARAMS",
-                   help="prosthesis parameter file; repeatable (default: the three shipped optimised prostheses)")
+                   help="prosthesis parameter file; repeatable (default: every shipped optimised prosthesis)")
     p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles per walk (default 10)")
     p.add_argument("--gains", type=Path, default=None,
                    help="normal-walk gains, also driving the intact joints (default: the shipped gains)")
@@ -68,7 +69,7 @@ def _add_reproduce(sub) -> None:
     p.add_argument("--out", type=Path, required=True, help="output folder (report.html, comparison.json, walks)")
     p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles per walk (default 10)")
     p.add_argument("--from-scratch", action="store_true",
-                   help="rerun the four optimisation jobs first (long; run again to resume)")
+                   help="rerun the optimisation jobs first (long; run again to resume)")
     p.add_argument("--workers", type=positive_int, default=2, help="processes for --from-scratch (default 2)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(handler=_run_reproduce)
@@ -85,6 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_simulate(sub)
     add_optimise_parser(sub)
     _add_compare(sub)
+    add_model_parser(sub)
     add_replay_parser(sub)
     add_plot_parser(sub)
     add_export_parser(sub)
@@ -93,7 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _run_simulate(args) -> int:
-    from .runs import format_summary, run_normal_walk
+    from .walking.runs import format_summary, run_normal_walk
 
     check_output_folder(args.out)
     check_export_formats(args.export)
@@ -109,8 +111,8 @@ def _run_simulate(args) -> int:
 
 
 def _run_reproduce(args) -> int:
-    from .comparison import format_comparison
     from .report import reproduce
+    from .walking.comparison import format_comparison
 
     check_output_folder(args.out)
     comparison = reproduce(args.out, cycles=args.cycles, from_scratch=args.from_scratch, workers=args.workers,
@@ -121,7 +123,7 @@ def _run_reproduce(args) -> int:
 
 
 def _run_compare(args) -> int:
-    from .comparison import format_comparison, run_comparison, walk_folder
+    from .walking.comparison import format_comparison, run_comparison, walk_folder
 
     check_output_folder(args.out)
     check_export_formats(args.export)

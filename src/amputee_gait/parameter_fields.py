@@ -14,6 +14,7 @@ reported, so a run's summary can record it.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -21,7 +22,7 @@ from pathlib import Path
 
 from .errors import ConfigError
 
-KINDS = ("number", "boolean", "choice", "table")
+KINDS = ("number", "boolean", "choice", "table", "settings")
 EXTENDS = "extends"
 
 
@@ -32,8 +33,10 @@ class Field:
     Attributes:
         name: the key.
         doc: what it is, for messages and the generated documentation.
-        kind: ``number``, ``boolean``, ``choice`` (a string from ``choices``) or
-            ``table`` (a nested object whose keys are ``fields``).
+        kind: ``number``, ``boolean``, ``choice`` (a string from ``choices``),
+            ``table`` (a nested object whose keys are ``fields``) or ``settings``
+            (an object of named finite numbers whose names and ranges another
+            field decides, e.g. the chosen knee's settings; the dataclass checks them).
         unit: the unit of a number ("" if dimensionless).
         minimum, maximum: closed bounds of a number (None: unbounded on that side).
         exclusive_minimum: the minimum itself is refused (e.g. a time constant > 0).
@@ -41,6 +44,8 @@ class Field:
         nullable: ``null`` is accepted and means "not set" (e.g. ``cycle_s``).
         choices: the strings a ``choice`` accepts.
         fields: the keys of a ``table``.
+        required: a file must give it (else it may be left out and ``default`` is used).
+        default: the value of an optional field a file leaves out.
     """
 
     name: str
@@ -54,6 +59,8 @@ class Field:
     nullable: bool = False
     choices: tuple[str, ...] = ()
     fields: tuple[Field, ...] = ()
+    required: bool = True
+    default: object = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -67,6 +74,8 @@ class Field:
             text = "one of " + ", ".join(repr(c) for c in self.choices)
         elif self.kind == "table":
             text = "an object with keys " + ", ".join(f.name for f in self.fields)
+        elif self.kind == "settings":
+            text = "an object of named finite numbers"
         else:
             low = "-inf" if self.minimum is None else f"{self.minimum:g}"
             high = "inf" if self.maximum is None else f"{self.maximum:g}"
@@ -110,6 +119,9 @@ class Field:
         elif self.kind == "table":
             if isinstance(value, dict):
                 return value
+        elif self.kind == "settings":
+            if isinstance(value, dict) and all(isinstance(k, str) and _is_number(x) for k, x in value.items()):
+                return {k: float(x) for k, x in value.items()}
         elif self.length is not None:
             if (isinstance(value, (list, tuple)) and len(value) == self.length and all(map(_is_number, value))
                     and all(self.in_range(x) for x in value)):
@@ -154,13 +166,16 @@ def parse_table(data, fields: tuple[Field, ...], source: str, prefix: str) -> di
     if unknown:
         raise ConfigError(f"{source}: {dotted(prefix, unknown[0])}: unknown key (known in {prefix}: "
                           f"{', '.join(known)})")
-    missing = [f for f in fields if f.name not in data]
+    missing = [f for f in fields if f.required and f.name not in data]
     if missing:
         f = missing[0]
         raise ConfigError(f"{source}: {dotted(prefix, f.name)} is missing: expected {f.accepted()} ({f.doc}); "
                           'give it, or name the file this one completes with "extends"')
     values = {}
     for f in fields:
+        if f.name not in data:  # an optional field left out
+            values[f.name] = copy.deepcopy(f.default)
+            continue
         where = f"{source}: {dotted(prefix, f.name)}"
         value = f.check(data[f.name], where)
         values[f.name] = parse_table(value, f.fields, source, dotted(prefix, f.name)) if f.kind == "table" else value
@@ -261,5 +276,6 @@ def markdown_table(fields: tuple[Field, ...], prefix: str = "") -> str:
         if f.kind == "table":
             rows.append(markdown_table(f.fields, key).split("\n", 2)[2])
         else:
-            rows.append(f"| `{key}` | {f.accepted()} | {f.doc} |")
+            optional = "" if f.required else f" (optional; default {f.default!r})"
+            rows.append(f"| `{key}` | {f.accepted()}{optional} | {f.doc} |")
     return "| key | accepted | meaning |\n| --- | --- | --- |\n" + "\n".join(rows)

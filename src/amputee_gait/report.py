@@ -1,11 +1,12 @@
 """``amputee-gait reproduce``: the paper's study on the shipped defaults, as one HTML report.
 
-The study is: the normal walk (shipped gains) and the three prostheses (shipped
-optimised designs), compared with the paper's published figures; every figure
-of a run (joint angles vs Winter, stick figure, GRF), the prosthetic knee and
-ankle vs normal (the paper's Fig. 8), the optimisations' convergence, and a
-self-contained replay of all four walks side by side. ``--from-scratch`` first
-reruns the four optimisation jobs (long; resumable: run it again to continue).
+The study is: the normal walk (shipped gains) and every shipped prosthesis (one
+optimised design per knee mechanism), compared with the paper's published
+figures; every figure of a run (joint angles vs Winter, stick figure, GRF), the
+prosthetic knee and ankle vs normal (the paper's Fig. 8), the optimisations'
+convergence, and a self-contained replay of all the walks side by side.
+``--from-scratch`` first reruns the optimisation jobs, the normal gains' and each
+prosthesis' (long; resumable: run it again to continue).
 """
 
 from __future__ import annotations
@@ -16,10 +17,10 @@ import time
 from pathlib import Path
 
 from . import __version__
-from .comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
 from .errors import ConfigError
 from .io import DATA_DIR, atomic_write_bytes
-from .prosthesis_walk import SHIPPED_PROSTHESES
+from .walking.comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
+from .walking.prosthesis_walk import SHIPPED_PROSTHESES
 
 # A wheel carries the top-level jobs/ inside the package; a source checkout reads it where it is.
 _PACKAGE_JOBS = Path(__file__).resolve().parent / "jobs"
@@ -32,7 +33,7 @@ REPLAY_FILE = "replay.html"
 
 
 def _run_jobs(out_dir: Path, workers: int, show_progress: bool) -> tuple[Path, list[Path]]:
-    """Run the four shipped jobs into ``out_dir/optimisation``; return the gains and prosthesis files."""
+    """Run the shipped jobs into ``out_dir/optimisation``; return the gains and prosthesis files."""
     from .optimisation.jobs import load_job
     from .optimisation.parallel import open_map
     from .optimisation.search import run_job
@@ -69,8 +70,13 @@ def _table_html(comparison: dict) -> str:
         f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
         "<p class=caption>Mean absolute difference of the (prosthetic) knee flexion and ankle angle from "
         "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
-        "figures: knee 5.9&deg; hydraulic, 11.6&deg; elastic, 13.2&deg; friction; ankle 11&deg;.</p>"
+        f"figures: knee {_paper_knee_figures(comparison)}; ankle "
+        f"{comparison['paper']['ankle_mean_abs_diff_deg']:g}&deg;.</p>"
     )
+
+
+def _paper_knee_figures(comparison: dict) -> str:
+    return ", ".join(f"{value:g}&deg; {html.escape(knee)}" for knee, value in comparison["paper"]["knee_mean_abs_diff_deg"].items())
 
 
 STYLE = """
@@ -85,7 +91,7 @@ def reproduce(
     out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True
 ) -> dict:
     """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison."""
-    from .reference import load_reference
+    from .gait.reference import load_reference
     from .visualisation.figures import (
         convergence_figure,
         grf_figure,

@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ..conventions import N_CONTACTS, SIDES
 from ..errors import ConfigError, GaitReferenceError
-from ..urdf_builder import N_CONTACTS, SIDES
 from .centre_of_pressure import foot_loads
 from .name_mapping import CoordinateMapping
 from .optional_packages import require

@@ -28,10 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..contact import ContactParameters, foot_contact
-from ..model import GaitModel
-from ..simulation import SimulationResult
-from ..urdf_builder import SIDES
+from ..conventions import SIDES
+from ..dynamics.contact import ContactParameters, foot_contact
+from ..dynamics.simulation import SimulationResult
+from ..model.gait_model import GaitModel
 
 # Below this vertical force a foot is off the ground: P is undefined, and is held
 # under the middle of the sole (the force there is zero, so nothing depends on it).

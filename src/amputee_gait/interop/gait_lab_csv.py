@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..conventions import SIDES
+from ..gait.metrics import JOINT_KINDS, MIN_STRIDE_FRACTION, N_PERCENT, heel_strikes, stride_normalised
+from ..gait.reference import load_reference
 from ..io import atomic_write_bytes
-from ..metrics import JOINT_KINDS, MIN_STRIDE_FRACTION, N_PERCENT, heel_strikes, stride_normalised
-from ..reference import load_reference
-from ..urdf_builder import SIDES
 from .run_input import RunToExport
 
 ANGLE_NAMES = {"hip": "hip_flexion", "knee": "knee_flexion", "ankle": "ankle_dorsiflexion"}

@@ -20,8 +20,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..errors import GaitReferenceError
-from ..metrics import MIN_STRIDE_FRACTION, N_PERCENT, merge_bounces
-from ..reference import (
+from ..gait.metrics import MIN_STRIDE_FRACTION, N_PERCENT, merge_bounces
+from ..gait.reference import (
     RECORDED_WALK_FIT_TOLERANCES,
     GaitReference,
     NormativeTable,

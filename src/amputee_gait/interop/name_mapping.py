@@ -24,8 +24,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..conventions import SIDES
 from ..errors import ConfigError, reject_unknown_keys
-from ..urdf_builder import SIDES
 
 MAPPINGS_DIR = Path(__file__).resolve().parent / "mappings"
 JOINT_KINDS = ("hip", "knee", "ankle")

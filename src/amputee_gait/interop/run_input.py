@@ -5,11 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..dynamics.simulation import SimulationResult
+from ..dynamics.trajectory_file import load_trajectory
 from ..errors import ConfigError
-from ..io import load_trajectory, read_json
-from ..model import GaitModel, load_model
+from ..io import read_json
+from ..model.gait_model import GaitModel, load_model
 from ..run_files import check_summary
-from ..simulation import SimulationResult
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from ..argtypes import positive_int
-from ..controllers.parameter_declarations import KNEE_KINDS
+from ..control.knees.registry import knee_names
 from ..errors import AmputeeGaitError, ConfigError
 
 # optimise <problem>: the command names the job kind it runs.
@@ -32,7 +32,7 @@ def add_optimise_parser(subparsers) -> argparse.ArgumentParser:
         example = "prosthesis_hydraulic" if kind == "prosthesis" else kind
         p.add_argument("--job", type=Path, required=True, help=f"TOML job file (e.g. jobs/{example}.toml)")
         if kind == "prosthesis":
-            p.add_argument("--knee", choices=KNEE_KINDS, required=True,
+            p.add_argument("--knee", choices=knee_names(), required=True,
                            help="knee controller to design (must match the job's [prosthesis] knee, if set)")
         p.add_argument("--out", type=Path, default=None, help="output folder (default: the job's [output] folder)")
         where = p.add_mutually_exclusive_group()

@@ -13,9 +13,9 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-from ..model import resolve_model_path
-from ..reference import DATA_DIR as REFERENCE_DATA_DIR
-from ..reference import SHIPPED as SHIPPED_REFERENCES
+from ..gait.reference import DATA_DIR as REFERENCE_DATA_DIR
+from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
+from ..model.gait_model import resolve_model_path
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
 

@@ -36,18 +36,21 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..controllers.amputee import INTACT_MODES
-from ..controllers.parameter_declarations import PROSTHESIS_FIELDS
-from ..controllers.prosthesis import ProsthesisParameters
+from ..control.amputee import INTACT_MODES
+from ..control.gains_file import DEFAULT_GAINS, load_gains, load_gains_file
+from ..control.knees.registry import mechanisms
+from ..control.parameter_declarations import PROSTHESIS_FIELDS
+from ..control.prosthesis import ProsthesisParameters
+from ..dynamics.simulation import SimulationOptions
 from ..errors import AmputeeGaitError, ConfigError
-from ..io import DEFAULT_GAINS, load_gains, load_gains_file, write_json
-from ..model import GaitModel, shipped_models
-from ..parameter_fields import by_name
-from ..prosthesis_urdf import load_prosthetic_model
-from ..prosthesis_walk import simulate_prosthesis
-from ..reference import SHIPPED as SHIPPED_REFERENCES
-from ..reference import GaitReference, load_reference
-from ..simulation import SimulationOptions
+from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
+from ..gait.reference import GaitReference, load_reference
+from ..gait.walk_summary import walk_summary
+from ..io import write_json
+from ..model.gait_model import GaitModel, shipped_models
+from ..model.prosthetic_model import load_prosthetic_model
+from ..parameter_fields import Field, by_name
+from ..walking.prosthesis_walk import simulate_prosthesis
 from .job_inputs import model_file, reference_file
 from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
 from .toml_tables import Table
@@ -56,7 +59,6 @@ from .walk_cost import fall_penalty
 FIELDS = by_name(PROSTHESIS_FIELDS)
 NUMERIC_FIELDS = tuple(name for name, f in FIELDS.items() if f.kind == "number")
 LOG_PREFIX = "log10_"
-PARAMETER_NAMES = NUMERIC_FIELDS + tuple(LOG_PREFIX + name for name in NUMERIC_FIELDS)
 
 _LOADED: dict[tuple[str, str], tuple[GaitModel, str, GaitReference]] = {}
 
@@ -75,8 +77,28 @@ def _normal_cycle_s(normal_gains: str, reference: GaitReference) -> float:
 
 
 def field_of(name: str) -> str:
-    """The ProsthesisParameters field a free parameter sets."""
+    """The ProsthesisParameters field (or knee setting) a free parameter sets."""
     return name.removeprefix(LOG_PREFIX)
+
+
+def settable_names(knee: str) -> tuple[str, ...]:
+    """What a job may set for knee ``knee``: the shared numeric fields, then the mechanism's own settings."""
+    return NUMERIC_FIELDS + tuple(s.name for s in mechanisms()[knee].settings)
+
+
+def field_for(knee: str, name: str) -> Field:
+    """The declared unit and range of a shared prosthesis field, or of knee ``knee``'s own setting."""
+    if name in FIELDS:
+        return FIELDS[name]
+    setting = {s.name: s for s in mechanisms()[knee].settings}[name]
+    return Field(setting.name, setting.meaning, unit=setting.unit, minimum=setting.low, maximum=setting.high)
+
+
+def parameters_from(values: dict) -> ProsthesisParameters:
+    """ProsthesisParameters from flat names: shared fields, and the knee's own settings by their names."""
+    shared = {k: v for k, v in values.items() if k == "knee" or k in NUMERIC_FIELDS}
+    settings = {k: v for k, v in values.items() if k not in shared}
+    return ProsthesisParameters(**shared, knee_settings=settings)
 
 
 @dataclass(frozen=True)
@@ -117,7 +139,7 @@ class ProsthesisDesignProblem:
         values = dict(self.fixed)
         for parameter, value in zip(self.free, np.asarray(x, dtype=float).tolist(), strict=True):
             values[field_of(parameter.name)] = 10.0**value if parameter.name.startswith(LOG_PREFIX) else value
-        return ProsthesisParameters(**values)
+        return parameters_from(values)
 
     def evaluate(self, x: np.ndarray) -> Evaluation:
         gait_model, side, reference = _load(self.model, self.reference)
@@ -138,10 +160,7 @@ class ProsthesisDesignProblem:
             "fall_penalty_deg": penalty,
             "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
             "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
-            "status": walk.result.status,
-            "duration_s": walk.result.duration_s,
-            "cycles_completed": walk.metrics.cycles_completed,
-            "mean_speed_m_s": walk.metrics.mean_speed_m_s,
+            **walk_summary(walk.result, walk.metrics),
         }
         return Evaluation(cost=float(difference + penalty), metrics=metrics)
 
@@ -196,17 +215,20 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         raise ConfigError(f"{root.source}: model: {exc}") from None
 
     prosthesis = root.table("prosthesis", required=True)
-    fixed: dict[str, object] = {"knee": prosthesis.string("knee", choices=FIELDS["knee"].choices)}
+    knee = prosthesis.string("knee", choices=tuple(mechanisms()))
+    fixed: dict[str, object] = {"knee": knee}
+    known = settable_names(knee)
     for name in prosthesis.names():
         if name == "knee":
             continue
-        if name not in NUMERIC_FIELDS:
-            raise prosthesis.error(name, f"unknown prosthesis parameter (known: knee, {', '.join(NUMERIC_FIELDS)})")
-        fixed[name] = FIELDS[name].check(prosthesis.number(name), f"{root.source}: prosthesis.{name}")
+        if name not in known:
+            raise prosthesis.error(name, f"unknown parameter of a {knee} prosthesis (known: knee, {', '.join(known)})")
+        fixed[name] = field_for(knee, name).check(prosthesis.number(name), f"{root.source}: prosthesis.{name}")
     prosthesis.finish()
 
     parameters = root.table("parameters", required=True)
-    free = parse_free_parameters(parameters.table("free", required=True), PARAMETER_NAMES)
+    free = parse_free_parameters(parameters.table("free", required=True),
+                                 known + tuple(LOG_PREFIX + name for name in known))
     parameters.finish()
     seen: dict[str, str] = {}
     for parameter in free:
@@ -216,7 +238,7 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
             raise ConfigError(f"{root.source}: parameters.free.{parameter.name}: sets {target}, as {other} does")
         seen[target] = f"parameters.free.{parameter.name}"
         scale = (lambda v: 10.0**v) if parameter.name.startswith(LOG_PREFIX) else float
-        FIELDS[target].check_bounds(scale(parameter.low), scale(parameter.high), f"{root.source}: {seen[target]}")
+        field_for(knee, target).check_bounds(scale(parameter.low), scale(parameter.high), f"{root.source}: {seen[target]}")
     try:  # a design at the centre of the bounds must be valid, or the bounds are wrong
         ProsthesisDesignProblem(model, reference, normal_gains, intact, tuple(fixed.items()), free,
                                 ProsthesisCostWeights()).prosthesis_parameters(

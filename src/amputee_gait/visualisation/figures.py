@@ -21,13 +21,13 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
+from ..conventions import JOINT_KINDS, SIDES
+from ..dynamics.simulation import SimulationResult
 from ..errors import ConfigError
+from ..gait.metrics import GRAVITY_M_S2
+from ..gait.reference import GaitReference, load_reference
 from ..io import atomic_write_bytes, read_json
-from ..metrics import GRAVITY_M_S2, JOINT_KINDS
-from ..model import GaitModel
-from ..reference import GaitReference, load_reference
-from ..simulation import SimulationResult
-from ..urdf_builder import SIDES
+from ..model.gait_model import GaitModel
 from .gait_cycles import PERCENT, CycleCurves, analysed_strides, cycle_curves
 from .kinematics import body_shape, model_coordinates, point_in_link, resample, segment_poses
 from .run_data import RunData
@@ -88,7 +88,7 @@ def joint_angles_figure(result: SimulationResult, reference: GaitReference) -> F
     """HAT pitch and hip, knee, ankle angles of each side (mean ± SD over the analysed strides) vs the reference.
 
     The reference's mean ± SD (Winter's between-subject SD) is drawn for the
-    three joints; the reference has no HAT curve (DESIGN.md: the HAT is held
+    three joints; the reference has no HAT curve (the design conventions: the HAT is held
     near upright).
     """
     strides = analysed_strides(result, reference)
@@ -202,14 +202,9 @@ def grf_figure(result: SimulationResult, reference: GaitReference, body_mass_kg:
 
 
 def _history_costs(history) -> list[tuple[str, float]]:
-    """(phase, best cost) per entry of result.json's history: numbers, or objects with ``best_cost``."""
-    costs = []
-    for entry in history:
-        if isinstance(entry, dict) and isinstance(entry.get("best_cost"), (int, float)):
-            costs.append((str(entry.get("phase", "")), float(entry["best_cost"])))
-        elif isinstance(entry, (int, float)) and not isinstance(entry, bool):
-            costs.append(("", float(entry)))
-    return costs
+    """(phase, best cost) per entry of result.json's history (objects with ``phase`` and ``best_cost``)."""
+    return [(str(entry.get("phase", "")), float(entry["best_cost"])) for entry in history
+            if isinstance(entry, dict) and isinstance(entry.get("best_cost"), (int, float))]
 
 
 def _evaluation_costs(path: Path) -> np.ndarray:

@@ -6,11 +6,12 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..dynamics.simulation import SimulationResult
+from ..dynamics.trajectory_file import load_trajectory
 from ..errors import ConfigError, ModelError
-from ..io import load_trajectory, read_json
-from ..model import GaitModel, load_model, shipped_models
+from ..io import read_json
+from ..model.gait_model import GaitModel, load_model, shipped_models
 from ..run_files import check_summary
-from ..simulation import SimulationResult
 
 DEFAULT_MODEL = "normal"
 

@@ -1,0 +1,39 @@
+"""Gains files: the PD tracking parameters of a normal walk, with their provenance."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..io import DATA_DIR, read_json, write_json
+from ..parameter_fields import read_parameter_file
+from .parameter_declarations import CONTROLLER_FIELDS
+from .pd_tracking import PDTrackingParameters
+
+DEFAULT_GAINS = DATA_DIR / "default_gains.json"
+
+
+def load_gains(path: Path | None = None) -> PDTrackingParameters:
+    """Controller parameters from a gains file (default: the shipped gains); see :func:`load_gains_file`."""
+    return load_gains_file(path)[0]
+
+
+def load_gains_file(path: Path | None = None) -> tuple[PDTrackingParameters, dict]:
+    """Controller parameters from a gains file, and what its base filled in (``{}`` for a complete file).
+
+    A gains file is JSON with a ``controller`` object as written by
+    :meth:`PDTrackingParameters.to_dict`, every field present, and optionally
+    ``provenance``. A file that gives only some fields must say which gains file
+    it completes: ``"extends": "default"`` (the shipped gains) or a path
+    relative to it.
+    """
+    path = Path(path) if path is not None else DEFAULT_GAINS
+    values, completion = read_parameter_file(
+        path, "controller", CONTROLLER_FIELDS, "gains", lambda p: read_json(p, "gains"),
+        other_keys=("provenance",), shipped={"default": DEFAULT_GAINS},
+    )
+    return PDTrackingParameters.from_dict(values, source=f"gains file {path}"), completion
+
+
+def save_gains(path: Path, parameters: PDTrackingParameters, provenance: dict) -> None:
+    """Write a gains file that :func:`load_gains` (and ``simulate --gains``) reads."""
+    write_json(Path(path), {"controller": parameters.to_dict(), "provenance": provenance})

@@ -1,0 +1,251 @@
+"""PD tracking of the reference gait (paper eq. 4) on the six leg joints and the HAT.
+
+For each actuated joint i (right/left hip, knee, ankle, and the HAT attitude)::
+
+    tau_i = K_i (theta_i^d - theta_i) + C_i (theta_dot_i^d - theta_dot_i)
+
+(eq. 4 written with the restoring sign, so the gains are positive). The targets
+come from the reference at the controller's gait phase, the left leg half a
+cycle after the right. On top of the reference the controller adds, all
+documented parameters of :class:`PDTrackingParameters`:
+
+* **swing clearance**: a smooth sin^2 bump on the hip, knee and ankle targets over
+  60-100 % of each leg's own cycle, because Winter's angles on this 2D model put
+  the swing toe 1.0-1.3 cm below the ground at 80-86 % of the cycle;
+* **phase resynchronisation** (optional): the phase jumps to 0 at each right heel
+  strike and to 0.5 at each left one, so the targets follow the walk's own
+  rhythm instead of a clock;
+* **foot placement** (optional, SIMBICON-style balance): the swing hip target is
+  raised by ``balance_velocity_gain`` x (COM speed - nominal speed), faded in over
+  the same swing window, so a walk that speeds up takes a longer step;
+* **HAT attitude**: ``hat_mode="residual"`` applies the HAT's PD torque from the
+  world on ``root_pitch`` (a residual actuator, like OpenSim's residuals: not
+  physically available to a person, so its RMS is reported by every summary);
+  ``hat_mode="stance_hip"`` applies it through the hips instead, shared in
+  proportion to each foot's vertical load (the hips' torques then sum to the
+  HAT torque), which is physically consistent but much harder to balance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from ..conventions import JOINT_KINDS, LEG_JOINTS, SIDES
+from ..dynamics.events import GaitEvent
+from ..errors import ConfigError
+from ..gait.reference import GaitReference
+from ..model.gait_model import GaitModel
+from ..parameter_fields import check_values, parse_table
+from ..vector_layout import vector_layout
+from .parameter_declarations import ACTUATED, CONTROLLER_FIELDS, GAINS_FIELDS, HAT_MODES
+
+# ACTUATED as the kernel walks it: per side, hip-knee-ankle (hip first), then the HAT.
+_N_SIDES, _N_KINDS, _HAT = len(SIDES), len(JOINT_KINDS), len(LEG_JOINTS)
+SWING_WINDOW = (0.6, 1.0)
+
+# The one float vector handed to the kernel (one argument, not nine: a numba
+# call costs ~80 ns per argument, more than this kernel's arithmetic).
+_P = vector_layout(
+    "PDTrackingLayout",
+    t0=1, phase0=1, cycle=1, hat_target=1, mode=1,
+    extra=len(JOINT_KINDS),  # hip, knee, ankle swing bumps (rad)
+    balance=len(SIDES),  # right, left balance offsets on the hip target (rad)
+    load=len(SIDES),  # right, left share of the vertical load
+    k=len(ACTUATED),  # stiffnesses, in ACTUATED order
+    c=len(ACTUATED),  # dampings
+    idx=len(ACTUATED),  # q indices (as floats): the six leg joints, then root_pitch
+)
+
+
+@dataclass(frozen=True)
+class PDGains:
+    """Eq. 4 coefficients: stiffness K (N*m/rad) and damping C (N*m*s/rad) per joint.
+
+    Joints, in order: right hip, knee, ankle; left hip, knee, ankle; HAT attitude.
+    """
+
+    stiffness_nm_per_rad: tuple[float, ...] = (600.0, 400.0, 400.0, 600.0, 400.0, 400.0, 3000.0)
+    damping_nm_s_per_rad: tuple[float, ...] = (30.0, 20.0, 10.0, 30.0, 20.0, 10.0, 300.0)
+
+    def __post_init__(self) -> None:
+        check_values(asdict(self), GAINS_FIELDS, "gains")
+
+
+@dataclass(frozen=True)
+class PDTrackingParameters:
+    """Everything the tracking controller needs besides the reference.
+
+    Attributes:
+        gains: eq. 4 coefficients.
+        hat_mode: ``"residual"`` (HAT torque from the world) or ``"stance_hip"``.
+        hat_pitch_target_rad: HAT pitch target, rad (forward lean +).
+        swing_extra_rad: (hip, knee, ankle) peak of the swing-clearance bump, rad.
+        phase_reset: resynchronise the phase at each heel strike.
+        balance_velocity_gain_rad_s_per_m: foot-placement gain on the swing hip, rad per m/s.
+        balance_nominal_speed_m_s: COM speed at which foot placement adds nothing, m/s.
+        cycle_s: gait cycle the targets are played at, s (None: the reference's own).
+    """
+
+    gains: PDGains = field(default_factory=PDGains)
+    hat_mode: str = "residual"
+    hat_pitch_target_rad: float = 0.0
+    swing_extra_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    phase_reset: bool = True
+    balance_velocity_gain_rad_s_per_m: float = 0.0
+    balance_nominal_speed_m_s: float = 1.0
+    cycle_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.gains, PDGains):
+            raise ConfigError(f"controller parameters: gains = {self.gains!r}: expected PDGains")
+        check_values({name: getattr(self, name) for name in self.__dataclass_fields__}, CONTROLLER_FIELDS,
+                     "controller parameters")
+
+    def to_dict(self) -> dict:
+        """A JSON-ready dict (the gains file format's ``controller`` section)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "gains") -> PDTrackingParameters:
+        """Build from :meth:`to_dict` output, checked against :data:`CONTROLLER_FIELDS` (every key required)."""
+        values = parse_table(data, CONTROLLER_FIELDS, source, "controller")
+        return cls(gains=PDGains(**values.pop("gains")), **values)
+
+
+@numba.njit(cache=True)
+def _fourier(coeffs, phase, out_value, out_slope):
+    """Value and d/dphase of each row's Fourier series at ``phase`` (cycles)."""
+    n = (coeffs.shape[1] - 1) // 2
+    w = 2.0 * math.pi * phase
+    c1 = math.cos(w)
+    s1 = math.sin(w)
+    for r in range(coeffs.shape[0]):
+        out_value[r] = coeffs[r, 0]
+        out_slope[r] = 0.0
+    ck, sk = c1, s1
+    for k in range(1, n + 1):
+        for r in range(coeffs.shape[0]):
+            a = coeffs[r, k]
+            b = coeffs[r, n + k]
+            out_value[r] += a * ck + b * sk
+            out_slope[r] += 2.0 * math.pi * k * (b * ck - a * sk)
+        # Angle addition instead of a sin/cos per harmonic.
+        ck, sk = ck * c1 - sk * s1, sk * c1 + ck * s1
+
+
+@numba.njit(cache=True)
+def _bump(phase):
+    """sin^2 bump over the swing window: (value, d/dphase); zero outside it."""
+    lo, hi = SWING_WINDOW
+    if phase < lo or phase > hi:
+        return 0.0, 0.0
+    u = math.pi * (phase - lo) / (hi - lo)
+    return math.sin(u) ** 2, math.pi / (hi - lo) * math.sin(2.0 * u)
+
+
+@numba.njit(cache=True)
+def pd_torques(t, q, v, coeffs, params, out):
+    """Eq. 4 torques into ``out`` (zeroed first); see the module docstring.
+
+    Args:
+        coeffs: the reference's :meth:`~amputee_gait.gait.reference.GaitReference.coefficient_array`.
+        params: the float vector laid out by ``_P``.
+    """
+    for i in range(out.shape[0]):
+        out[i] = 0.0
+    idx = np.empty(_P.size - _P.idx, dtype=np.int64)
+    for k in range(idx.shape[0]):
+        idx[k] = int(params[_P.idx + k])
+    cycle = params[_P.cycle]
+    phase_r = (params[_P.phase0] + (t - params[_P.t0]) / cycle) % 1.0
+    value = np.empty(3)
+    slope = np.empty(3)
+    hip_sum = 0.0
+    for side in range(_N_SIDES):
+        phase = (phase_r + 0.5 * side) % 1.0
+        _fourier(coeffs, phase, value, slope)
+        bump, bump_slope = _bump(phase)
+        for j in range(_N_KINDS):
+            k = _N_KINDS * side + j
+            target = value[j] + params[_P.extra + j] * bump
+            rate = (slope[j] + params[_P.extra + j] * bump_slope) / cycle
+            if j == 0:
+                target += params[_P.balance + side] * bump
+                rate += params[_P.balance + side] * bump_slope / cycle
+            tau = params[_P.k + k] * (target - q[idx[k]]) + params[_P.c + k] * (rate - v[idx[k]])
+            out[idx[k]] = tau
+            if j == 0:
+                hip_sum += tau
+    hat = params[_P.k + _HAT] * (params[_P.hat_target] - q[idx[_HAT]]) - params[_P.c + _HAT] * v[idx[_HAT]]
+    if params[_P.mode] == 0.0:
+        out[idx[_HAT]] = hat
+    else:
+        # A hip torque tau turns the thigh about its axis (0,-1,0) and, by
+        # reaction, the HAT by +tau about +y, its pitch axis: the hips' torques
+        # sum to the torque on the HAT. Shift them, by load share, to sum to `hat`.
+        for side in range(_N_SIDES):
+            out[idx[_N_KINDS * side]] += params[_P.load + side] * (hat - hip_sum)
+
+
+class PDTrackingController:
+    """The :class:`~amputee_gait.dynamics.simulation.Controller` of the normal walk (eq. 4)."""
+
+    def __init__(self, gait_model: GaitModel, reference: GaitReference, parameters: PDTrackingParameters):
+        self.parameters = parameters
+        self.reference = reference
+        self._model = gait_model.model
+        self._data = self._model.createData()
+        # A view of Pinocchio's COM velocity (indexing data.vcom afresh costs 1.4 us, every step).
+        self._com_velocity = self._data.vcom[0]
+        self._coeffs = np.ascontiguousarray(reference.coefficient_array())
+        self._p = np.zeros(_P.size)
+        self._p[_P.k : _P.c] = parameters.gains.stiffness_nm_per_rad
+        self._p[_P.c : _P.idx] = parameters.gains.damping_nm_s_per_rad
+        self._p[_P.idx : _P.size] = [gait_model.q_index(j) for j in LEG_JOINTS] + [
+            gait_model.q_index("root_pitch")
+        ]
+        self._p[_P.cycle] = parameters.cycle_s or reference.cycle_s
+        self._p[_P.hat_target] = parameters.hat_pitch_target_rad
+        self._p[_P.mode] = HAT_MODES.index(parameters.hat_mode)
+        self._p[_P.extra : _P.balance] = parameters.swing_extra_rad
+        self._loaded = {side: False for side in SIDES}
+
+    def reset(self, phase: float = 0.0) -> None:
+        """Start the gait phase at ``phase`` (right leg, cycles) at t = 0."""
+        self._p[_P.t0] = 0.0
+        self._p[_P.phase0] = phase
+        self._p[_P.balance : _P.load] = 0.0
+
+    def phase(self, t: float) -> float:
+        """The right leg's gait phase (cycles, 0..1) at time ``t``."""
+        return (self._p[_P.phase0] + (t - self._p[_P.t0]) / self._p[_P.cycle]) % 1.0
+
+    def update(self, t: float, q: np.ndarray, v: np.ndarray, grf: np.ndarray, events: list[GaitEvent]) -> None:
+        params = self.parameters
+        for event in events:  # usually none
+            if event.kind == "heel_strike":
+                self._loaded[event.side] = True
+                if params.phase_reset:
+                    self._p[_P.t0] = t
+                    self._p[_P.phase0] = 0.0 if event.side == "right" else 0.5
+            else:
+                self._loaded[event.side] = False
+        if params.hat_mode == "stance_hip":
+            fz_right, fz_left = grf[:, 1].tolist()
+            total = fz_right + fz_left
+            self._p[_P.load] = fz_right / total if total > 1.0 else 0.0
+            self._p[_P.load + 1] = fz_left / total if total > 1.0 else 0.0
+        gain = params.balance_velocity_gain_rad_s_per_m
+        if gain:
+            pin.centerOfMass(self._model, self._data, q, v)
+            offset = gain * (self._com_velocity[0] - params.balance_nominal_speed_m_s)
+            for s, side in enumerate(SIDES):
+                self._p[_P.balance + s] = 0.0 if self._loaded[side] else offset
+
+    def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+        pd_torques(t, q, v, self._coeffs, self._p, out)

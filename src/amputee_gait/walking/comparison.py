@@ -1,0 +1,163 @@
+"""Compare the normal walk with each prosthesis: the paper's Table-of-results, ours beside it.
+
+``run_comparison`` simulates the normal model and every (model, prosthesis)
+pair, writes each walk's trajectory and summary in its own sub-folder (for
+``replay`` and ``plot``), and ``comparison.json`` with the paper's published
+figures next to ours.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import __version__
+from ..control.gains_file import DEFAULT_GAINS, load_gains_file
+from ..control.knees.registry import mechanisms
+from ..dynamics.trajectory_file import save_trajectory
+from ..gait.metrics import compute_metrics
+from ..gait.reference import load_reference
+from ..gait.walk_summary import walk_summary
+from ..io import write_json
+from ..model.gait_model import load_model
+from ..model.prosthetic_model import load_prosthetic_model
+from .prosthesis_walk import (
+    PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
+    SHIPPED_PROSTHESES,
+    load_prosthesis_parameters,
+    simulate_prosthesis,
+)
+from .runs import format_number, progress_bar
+from .walk import simulate_walk, walk_options
+
+DEFAULT_PROSTHETIC_MODEL = "transfemoral"
+
+
+def walk_folder(out_dir: Path, label: str) -> Path:
+    """The folder of the prosthetic walk ``label`` of a comparison in ``out_dir`` (a file-system-safe name)."""
+    return Path(out_dir) / label.replace("@", "_at_").replace(":", "_")
+
+
+def run_comparison(
+    out_dir: Path,
+    models: list[str] | None = None,
+    prostheses: list[Path] | None = None,
+    cycles: int = 10,
+    intact: str = "pd",
+    show_progress: bool = True,
+    normal_gains: Path | None = None,
+) -> dict:
+    """Simulate normal + every (model, prosthesis) pair; write ``comparison.json``; return it.
+
+    Args:
+        models: prosthetic URDFs (default: the shipped ``transfemoral``).
+        prostheses: prosthesis parameter files (default: the three shipped optimised ones).
+        cycles: gait cycles per walk.
+        intact: how the intact joints are driven (``pd`` or ``replay``).
+        normal_gains: the normal walk's gains file, also driving the amputees'
+            intact joints (default: the shipped gains).
+    """
+    out_dir = Path(out_dir)
+    reference = load_reference()
+    models = models or [DEFAULT_PROSTHETIC_MODEL]
+    files = prostheses or list(SHIPPED_PROSTHESES.values())
+    loaded_models = [(m, *load_prosthetic_model(m)) for m in models]
+    params = [(path, *load_prosthesis_parameters(path)) for path in files]
+
+    normal_model = load_model("normal")
+    normal, normal_completion = load_gains_file(normal_gains)
+    runs = 1 + len(loaded_models) * len(params)
+    with progress_bar(runs, show_progress, "walks", unit="walks") as tick:
+        options = walk_options(cycles, normal.cycle_s or reference.cycle_s)
+        result = simulate_walk(normal_model, reference, normal, options)
+        metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
+        save_trajectory(out_dir / "normal" / "trajectory.npz", result)
+        normal_entry = {"model": str(normal_model.path), "gains": str(normal_gains or DEFAULT_GAINS),
+                        **({"gains_completion": normal_completion} if normal_completion else {}),
+                        **walk_summary(result, metrics)}
+        write_json(out_dir / "normal" / "summary.json", normal_entry)
+        done = 1
+        tick(done)
+        entries = {}
+        for model_name, gait_model, side in loaded_models:
+            for path, prosthesis, completion in params:
+                label = prosthesis.knee if len(loaded_models) == 1 else f"{prosthesis.knee}@{Path(gait_model.path).stem}"
+                if label in entries:
+                    label = f"{label}:{Path(path).stem}"
+                walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles,
+                                           normal_gains=normal_gains, intact=intact)
+                entry = {
+                    "knee": prosthesis.knee,
+                    "model": str(gait_model.path),
+                    "prosthesis_file": str(path),
+                    "prosthetic_side": side,
+                    "intact_drive": intact,
+                    "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
+                    "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
+                    "paper_knee_mean_abs_diff_deg": mechanisms()[prosthesis.knee].paper_knee_mean_abs_diff_deg,
+                    "paper_ankle_mean_abs_diff_deg": (PAPER_ANKLE_MEAN_ABS_DIFF_DEG if
+                                                      mechanisms()[prosthesis.knee].paper_figure else None),
+                    **walk_summary(walk.result, walk.metrics),
+                    "prosthesis": prosthesis.to_dict(),
+                    **({"prosthesis_completion": completion} if completion else {}),
+                }
+                entries[label] = entry
+                run_dir = walk_folder(out_dir, label)
+                save_trajectory(run_dir / "trajectory.npz", walk.result)
+                write_json(run_dir / "summary.json", {"model": str(gait_model.path), **entry})
+                done += 1
+                tick(done)
+    comparison = {
+        "reference": reference.name,
+        "cycles_requested": cycles,
+        "normal": normal_entry,
+        "prostheses": entries,
+        "paper": {
+            "knee_mean_abs_diff_deg": {m.name: m.paper_knee_mean_abs_diff_deg for m in mechanisms().values()
+                                       if m.paper_knee_mean_abs_diff_deg is not None},
+            "ankle_mean_abs_diff_deg": PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
+            "source": "Akbari Shandiz, Farahmand & Zohoor, Dynamic simulation of the biped normal and amputee gait",
+        },
+        "amputee_gait_version": __version__,
+    }
+    write_json(out_dir / "comparison.json", comparison)
+    return comparison
+
+
+TABLE_HEADER = ("walk", "knee diff (deg)", "paper", "ankle diff (deg)", "paper", "cycles", "fell")
+
+
+def comparison_rows(comparison: dict) -> list[tuple[str, ...]]:
+    """The comparison as table rows of text (``TABLE_HEADER``'s columns), normal first."""
+    def num(x):
+        return format_number(x, ".1f")
+
+    normal = comparison["normal"]
+    side = next((e["prosthetic_side"] for e in comparison["prostheses"].values()), "right")
+    rows = [("normal (PD tracking)", num(normal["mean_abs_error_deg"][f"{side}_knee"]), "",
+             num(normal["mean_abs_error_deg"][f"{side}_ankle"]), "", str(normal["cycles_completed"]),
+             "yes" if normal["fell"] else "no")]
+    def paper(x):  # blank where the paper has no figure (a knee it did not study)
+        return "" if x is None else num(x)
+
+    for label, e in comparison["prostheses"].items():
+        rows.append((label, num(e["knee_mean_abs_diff_deg"]), paper(e["paper_knee_mean_abs_diff_deg"]),
+                     num(e["ankle_mean_abs_diff_deg"]), paper(e["paper_ankle_mean_abs_diff_deg"]),
+                     str(e["cycles_completed"]), "yes" if e["fell"] else "no"))
+    return rows
+
+
+def format_comparison(comparison: dict) -> str:
+    """The comparison as a fixed-width table (ours beside the paper's)."""
+    rows = [TABLE_HEADER, *comparison_rows(comparison)]
+    widths = [max(len(row[i]) for row in rows) for i in range(len(TABLE_HEADER))]
+    lines = ["  ".join(cell.ljust(w) if i == 0 else cell.rjust(w) for i, (cell, w) in enumerate(zip(row, widths)))
+             for row in rows]
+    lines.insert(1, "-" * len(lines[0]))
+    lines.append("(mean absolute difference from the normal reference over the cycles after the first, degrees)")
+    return "\n".join(lines)
+
+
+def markdown_comparison(comparison: dict) -> str:
+    """The comparison as a Markdown table (for the README and notes)."""
+    rows = [TABLE_HEADER, ("---",) * len(TABLE_HEADER), *comparison_rows(comparison)]
+    return "\n".join("| " + " | ".join(row) + " |" for row in rows)

@@ -1,0 +1,138 @@
+"""The amputee walk: a transfemoral model, the normal walk's driving torques, a passive prosthesis.
+
+The paper's metric (section 3) is the mean absolute difference between the
+prosthetic knee flexion (and ankle angle) and the normal pattern over the gait
+cycle. Here the normal pattern is the reference (Winter's ensemble mean), the
+prosthetic joint is stride-normalised from the prosthetic foot's heel strikes,
+and the first stride is left out, as in :mod:`~amputee_gait.gait.metrics`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..control.amputee import AmputeeController, TorqueProfile
+from ..control.gains_file import DEFAULT_GAINS, load_gains
+from ..control.knees.registry import mechanisms
+from ..control.parameter_declarations import PROSTHESIS_FIELDS
+from ..control.pd_tracking import PDTrackingParameters
+from ..control.prosthesis import ProsthesisParameters
+from ..conventions import LEG_JOINTS
+from ..dynamics.simulation import SimulationResult
+from ..errors import ConfigError
+from ..gait.metrics import GaitMetrics, compute_metrics, stride_normalised
+from ..gait.reference import GaitReference
+from ..io import DATA_DIR, read_json
+from ..model.gait_model import GaitModel, load_model
+from ..parameter_fields import read_parameter_file
+from .walk import simulate_walk, simulate_with_controller, walk_options
+
+# Every mechanism whose optimised design ships (data/prosthesis_<knee>.json), in table order.
+SHIPPED_PROSTHESES = {
+    knee: DATA_DIR / f"prosthesis_{knee}.json" for knee in mechanisms() if (DATA_DIR / f"prosthesis_{knee}.json").is_file()
+}
+PAPER_ANKLE_MEAN_ABS_DIFF_DEG = 11.0  # the paper gives one ankle figure for all three knees
+# The replayed torques come from this many cycles of the normal walk.
+PROFILE_CYCLES = 6
+
+
+@dataclass
+class ProsthesisWalk:
+    """An amputee walk and how close its prosthetic joints come to normal.
+
+    Attributes:
+        result: the simulated walk.
+        metrics: gait metrics of every joint (see :class:`~amputee_gait.gait.metrics.GaitMetrics`).
+        side: the prosthetic leg.
+        knee_mean_abs_diff_deg: prosthetic knee flexion vs normal, mean |difference|, deg.
+        ankle_mean_abs_diff_deg: prosthetic ankle vs normal, mean |difference|, deg.
+    """
+
+    result: SimulationResult
+    metrics: GaitMetrics
+    side: str
+
+    @property
+    def knee_mean_abs_diff_deg(self) -> float:
+        return self.metrics.mean_abs_error_deg[f"{self.side}_knee"]
+
+    @property
+    def ankle_mean_abs_diff_deg(self) -> float:
+        return self.metrics.mean_abs_error_deg[f"{self.side}_ankle"]
+
+
+def torque_profile_of(result: SimulationResult, reference: GaitReference, body_mass_kg: float) -> TorqueProfile:
+    """Average the leg torques of a normal walk over its analysed strides."""
+    metrics = compute_metrics(result, reference, body_mass_kg)
+    torques = {}
+    for joint in LEG_JOINTS:
+        side = joint.split("_")[0]
+        strides = metrics.strides[side][1:]
+        if not strides:
+            raise ConfigError("the normal walk has no complete stride after the first to take torques from")
+        column = result.tau[:, result.column(joint)]
+        torques[joint] = np.mean([stride_normalised(result, column, a, b) for a, b in strides], axis=0)
+    right = metrics.strides["right"][1:]
+    return TorqueProfile(np.linspace(0.0, 1.0, 101), torques, float(np.mean([b - a for a, b in right])))
+
+
+@lru_cache(maxsize=4)
+def normal_torque_profile(normal_gains_path: str, reference: GaitReference) -> TorqueProfile:
+    """Torques of the normal walk under the given gains, averaged over its strides (cached)."""
+    gait_model = load_model("normal")
+    params = load_gains(Path(normal_gains_path))
+    options = walk_options(PROFILE_CYCLES, params.cycle_s or reference.cycle_s)
+    result = simulate_walk(gait_model, reference, params, options)
+    if result.fell:
+        raise ConfigError(f"the normal walk under {normal_gains_path} fails ({result.reason}); no torques to replay")
+    return torque_profile_of(result, reference, gait_model.total_mass_kg)
+
+
+def simulate_prosthesis(
+    gait_model: GaitModel,
+    side: str,
+    reference: GaitReference,
+    prosthesis: ProsthesisParameters,
+    cycles: int,
+    normal_gains: Path | None = None,
+    intact: str = "pd",
+    dt_s: float | None = None,
+    progress=None,
+) -> ProsthesisWalk:
+    """Simulate ``cycles`` gait cycles of the amputee walk and measure it."""
+    gains_path = Path(normal_gains) if normal_gains is not None else DEFAULT_GAINS
+    normal: PDTrackingParameters = load_gains(gains_path)
+    profile = normal_torque_profile(str(gains_path), reference) if intact == "replay" else None
+    controller = AmputeeController(gait_model, reference, normal, prosthesis, side=side, intact=intact,
+                                   torque_profile=profile)
+    options = walk_options(cycles, normal.cycle_s or reference.cycle_s, dt_s)
+    result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
+                                      progress=progress)
+    return ProsthesisWalk(result, compute_metrics(result, reference, gait_model.total_mass_kg), side)
+
+
+def load_prosthesis_parameters(path: Path) -> tuple[ProsthesisParameters, dict]:
+    """Prosthesis parameters from a file's ``prosthesis`` object; also what its base filled in (``{}`` if complete).
+
+    Every field is required unless the file names the one it completes:
+    ``"extends": "hydraulic"`` (a shipped design) or a path relative to it.
+    ``model``, ``normal_gains``, ``intact`` and ``provenance`` record how the
+    design was made (written by ``optimise prosthesis``) and are not read here.
+    """
+    path = Path(path)
+    values, completion = read_parameter_file(
+        path, "prosthesis", PROSTHESIS_FIELDS, "prosthesis", lambda p: read_json(p, "prosthesis"),
+        other_keys=("model", "normal_gains", "intact", "provenance"), shipped=SHIPPED_PROSTHESES,
+    )
+    return ProsthesisParameters.from_dict(values, source=f"prosthesis file {path}"), completion
+
+
+def shipped_prosthesis(kind: str) -> tuple[ProsthesisParameters, dict]:
+    """The shipped optimised prosthesis of knee type ``kind``."""
+    if kind not in SHIPPED_PROSTHESES:
+        raise ConfigError(f"knee type {kind!r}: expected one of {', '.join(SHIPPED_PROSTHESES)}")
+    return load_prosthesis_parameters(SHIPPED_PROSTHESES[kind])

@@ -1,0 +1,88 @@
+"""The normal walk as the CLI runs it: load everything, simulate, write results, summarise."""
+
+from __future__ import annotations
+
+import math
+from contextlib import contextmanager
+from dataclasses import asdict
+from pathlib import Path
+
+from .. import __version__
+from ..control.gains_file import DEFAULT_GAINS, load_gains_file
+from ..dynamics.trajectory_file import save_trajectory
+from ..gait.metrics import compute_metrics
+from ..gait.reference import load_reference
+from ..gait.walk_summary import walk_summary
+from ..io import write_json
+from ..model.gait_model import load_model
+from .walk import simulate_walk, walk_options
+
+
+def run_normal_walk(
+    out_dir: Path,
+    model="normal",
+    gains: Path | None = None,
+    reference="winter1991",
+    cycles: int = 10,
+    dt_s: float | None = None,
+    show_progress: bool = True,
+    reference_map=None,
+) -> dict:
+    """Simulate ``cycles`` gait cycles of the normal walk; write trajectory.npz and summary.json.
+
+    ``reference_map`` names the TOML mapping of a recorded-walk reference's columns (.mot/.sto/.c3d).
+    """
+    gait_model = load_model(model)
+    ref = load_reference(reference, mapping=reference_map)
+    parameters, completion = load_gains_file(gains)
+    cycle_s = parameters.cycle_s or ref.cycle_s
+    options = walk_options(cycles, cycle_s, dt_s)
+    with progress_bar(options.duration_s, show_progress, "simulating") as update:
+        result = simulate_walk(gait_model, ref, parameters, options, progress=update)
+    metrics = compute_metrics(result, ref, gait_model.total_mass_kg)
+    summary = {
+        **walk_summary(result, metrics),
+        "cycles_requested": cycles,
+        "model": str(gait_model.path),
+        "reference": ref.name,
+        "gains": str(gains or DEFAULT_GAINS),
+        "controller": asdict(parameters),
+        **({"gains_completion": completion} if completion else {}),
+        "dt_s": options.dt_s,
+        "amputee_gait_version": __version__,
+    }
+    out_dir = Path(out_dir)
+    save_trajectory(out_dir / "trajectory.npz", result)
+    write_json(out_dir / "summary.json", summary)
+    return summary
+
+
+@contextmanager
+def progress_bar(total: float, enabled: bool, label: str, unit: str = "sim s"):
+    """Yield ``update(done)`` for a tqdm bar (default over simulated seconds); silent off a terminal."""
+    from tqdm import tqdm
+
+    fmt = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} " + unit + " [{elapsed}<{remaining}]"
+    with tqdm(total=round(total, 1), desc=label, disable=None if enabled else True, leave=False,
+              bar_format=fmt) as bar:
+        yield lambda done: bar.update(max(0.0, round(done, 1) - bar.n))
+
+
+def format_number(x, fmt: str) -> str:
+    """``x`` formatted, or ``n/a`` for a missing (None or NaN) figure."""
+    return "n/a" if x is None or math.isnan(x) else format(x, fmt)
+
+
+def format_summary(summary: dict) -> str:
+    """A short human-readable table of a walk's summary."""
+    num = format_number
+    lines = [
+        f"status            {summary['status']}" + (f" ({summary['reason']})" if summary["reason"] else ""),
+        f"cycles completed  {summary['cycles_completed']} of {summary['cycles_requested']}",
+        f"mean speed        {num(summary['mean_speed_m_s'], '.3f')} m/s",
+        f"stride time       {num(summary['stride_time_s'], '.3f')} s",
+        f"residual HAT      {num(summary['residual_hat_rms_nm'], '.1f')} N*m RMS",
+        f"peak vertical GRF {num(summary['peak_vertical_grf_bw'], '.2f')} BW",
+        "RMS error (deg)   " + "  ".join(f"{k} {num(v, '.1f')}" for k, v in summary["rms_error_deg"].items()),
+    ]
+    return "\n".join(lines)
