@@ -93,6 +93,35 @@ def _mu(speed, p):
     return mu_s + (mu_d - mu_s) * u * u * (3.0 - 2.0 * u)
 
 
+@numba.njit(cache=True)
+def normal_damping(d, p):
+    """C_G(d) of eq. 2, N*s/m: the smooth rise from 0 at touchdown to c_max at depth h."""
+    c_max, h = p[1], p[2]
+    if d >= h:
+        return c_max
+    r = d / h
+    return c_max * (3.0 * r * r - 2.0 * r * r * r)
+
+
+@numba.njit(cache=True)
+def point_damping(d, fn, cx, anchor, vx, p):
+    """Damping of one contact point's force with respect to its own velocity, for the implicit step.
+
+    Returns ``(c_normal, c_tangential)`` in N*s/m, the negated derivatives
+    ``-dF_N/dz_dot`` and ``-dF_H/dx_dot`` at this state with the anchor held:
+    C_G(d) while the point is loaded (``fn > 0``: the clip at zero is inactive),
+    and c_t while it sticks (the bristle force is inside the friction limit).
+    A sliding point's force is the Coulomb value mu(|x_dot|) F_N, whose slope in
+    x_dot is only the small mu blend; it stays explicit, as do all stiffnesses.
+    """
+    if fn <= 0.0:
+        return 0.0, 0.0
+    c_t = p[8]
+    limit = _mu(abs(vx), p) * fn
+    bristle = -p[7] * (cx - anchor) - c_t * vx
+    return normal_damping(d, p), (c_t if abs(bristle) < limit else 0.0)
+
+
 # Layout of the flat workspace of FeetContact: a numba call costs ~80 ns per
 # argument, more than the contact maths of a foot, so the kernel takes one array.
 _N_SIDES = 2
@@ -179,7 +208,7 @@ def foot_contact(rot, pos, vlin, omega, points, anchors, p, update_anchors, f_li
         grf: (2,) output, total [forward x, vertical z] ground reaction force, N.
         state: (n, 3) output per point: world x, penetration d (m), F_N (N).
     """
-    k_g, c_max, h, k_t, c_t = p[0], p[1], p[2], p[7], p[8]
+    k_g, k_t, c_t = p[0], p[7], p[8]
     fx_tot = 0.0
     fz_tot = 0.0
     mx = 0.0
@@ -199,12 +228,7 @@ def foot_contact(rot, pos, vlin, omega, points, anchors, p, update_anchors, f_li
         d = -cz
         fn = 0.0
         if d > 0.0:
-            if d < h:
-                r = d / h
-                c_g = c_max * (3.0 * r * r - 2.0 * r * r * r)
-            else:
-                c_g = c_max
-            fn = k_g * d - c_g * vz
+            fn = k_g * d - normal_damping(d, p) * vz
             fn = max(fn, 0.0)
         limit = _mu(abs(vx), p) * fn
         if update_anchors:

@@ -1,4 +1,8 @@
-"""Forward dynamics of the biped: contact + controller torques + ``pin.aba``, fixed-step RK4.
+"""Forward dynamics of the biped: contact + controller torques, by a linearly implicit step or RK4.
+
+The default integrator is the linearly implicit step of
+:mod:`~amputee_gait.linearly_implicit` (implicit in the damping, 2e-3 s steps);
+RK4 with ``pin.aba``, below, is the paper's method and the tests' reference.
 
 The right-hand side at a state (t, q, v) is::
 
@@ -28,6 +32,14 @@ import pinocchio as pin
 from .contact import ContactParameters, FeetContact, feet_contact
 from .errors import ConfigError
 from .events import GaitEvent, GaitEventDetector
+from .linearly_implicit import (
+    INTEGRATORS,
+    LARGEST_TESTED_STEP_S,
+    LINEARLY_IMPLICIT,
+    RK4,
+    LinearlyImplicitStep,
+    linearly_implicit_update,
+)
 from .model import GaitModel
 from .pinocchio_views import placements_view, spatial_vectors_view
 from .urdf_builder import SIDES
@@ -57,11 +69,15 @@ class Controller(Protocol):
     ``update`` runs once per time step with the state at its start (discrete
     logic: phase, stance detection); ``torques`` runs at every RK4 stage and
     must be a pure function of its arguments and the state set by ``update``.
+    ``damping`` (needed by the linearly implicit integrator only) adds
+    ``-d torques / d v`` at the step's state to an (nv, nv) matrix.
     """
 
     def update(self, t: float, q: np.ndarray, v: np.ndarray, grf: np.ndarray, events: list[GaitEvent]) -> None: ...
 
     def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None: ...
+
+    def damping(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -69,9 +85,12 @@ class SimulationOptions:
     """How a simulation is integrated and when it stops.
 
     Attributes:
-        dt_s: fixed RK4 step, s. The default is the largest step at which halving
-            it changes the joint angles over the first gait cycle by < 0.5 deg
-            (``tests/test_simulation_physics.py``).
+        integrator: ``"linearly_implicit"`` (default) or ``"rk4"``.
+        dt_s: fixed step, s; None: the integrator's largest tested step
+            (``LARGEST_TESTED_STEP_S``: 2e-3 s linearly implicit, within 0.25 deg of
+            a converged RK4 walk, ``tests/test_integrator_accuracy.py``; 5e-4 s RK4,
+            where halving it changes the first cycle's joint angles by < 0.5 deg,
+            ``tests/test_simulation_physics.py``). A larger step is refused.
         duration_s: simulated time, s.
         record_interval_s: sampling interval of the recorded trajectory, s
             (rounded to a whole number of steps).
@@ -83,15 +102,21 @@ class SimulationOptions:
             last one counted is a scuff or bounce of the same stride, s.
     """
 
-    dt_s: float = 5e-4
+    dt_s: float | None = None
     duration_s: float = 5.0
     record_interval_s: float = 2e-3
     fall_hip_height_m: float = 0.55
     fall_pitch_rad: float = 1.0
     stop_after_strides: int | None = None
     min_stride_s: float = 0.0
+    integrator: str = LINEARLY_IMPLICIT
 
     def __post_init__(self) -> None:
+        if self.integrator not in INTEGRATORS:
+            raise ConfigError(f"integrator = {self.integrator!r}: expected one of {', '.join(INTEGRATORS)}")
+        largest = LARGEST_TESTED_STEP_S[self.integrator]
+        if self.dt_s is None:
+            object.__setattr__(self, "dt_s", largest)
         for name in ("dt_s", "duration_s", "record_interval_s", "fall_hip_height_m", "fall_pitch_rad"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
@@ -100,8 +125,11 @@ class SimulationOptions:
             not isinstance(self.stop_after_strides, int) or self.stop_after_strides < 1
         ):
             raise ConfigError(f"stop_after_strides={self.stop_after_strides!r} must be a whole number >= 1")
-        if self.dt_s > 0.01:
-            raise ConfigError(f"dt_s={self.dt_s} s is too large for the contact dynamics; use <= 0.01 s")
+        if self.dt_s > largest * (1 + 1e-9):
+            raise ConfigError(
+                f"dt_s={self.dt_s} s is larger than the largest tested step of the {self.integrator} integrator;"
+                f" use dt_s <= {largest} s"
+            )
 
 
 @dataclass
@@ -120,6 +148,7 @@ class SimulationResult:
         status: ``"completed"``, ``"fell"`` or ``"diverged"``.
         reason: what ended the simulation early, if it did.
         dt_s: the integration step, s.
+        integrator: the integrator that produced it.
     """
 
     t: np.ndarray
@@ -132,6 +161,7 @@ class SimulationResult:
     status: str = "completed"
     reason: str = ""
     dt_s: float = 0.0
+    integrator: str = ""
 
     @property
     def fell(self) -> bool:
@@ -146,7 +176,10 @@ class SimulationResult:
 
 
 class Simulator:
-    """RK4 simulation of a :class:`GaitModel` under a :class:`Controller`."""
+    """Simulation of a :class:`GaitModel` under a :class:`Controller`, by either integrator.
+
+    ``integrator`` is set by :meth:`run` from its options; :meth:`step` uses the current one.
+    """
 
     def __init__(self, gait_model: GaitModel, controller: Controller, contact: ContactParameters | None = None):
         self.gait_model = gait_model
@@ -166,7 +199,11 @@ class Simulator:
         self.motions = spatial_vectors_view(self.data.v, "joint velocities")
         self.forces = spatial_vectors_view(self.fext, "external forces")
         self.grf = self.feet.grf
-        self.tau = np.zeros(model.nv)
+        self.integrator = LINEARLY_IMPLICIT
+        self._implicit = LinearlyImplicitStep(model, self._foot_ids)
+        # Views of Pinocchio's M, b and WORLD joint Jacobians, filled by computeAllTerms.
+        self._mass_matrix, self._nle, self._jacobians = self.data.M, self.data.nle, self.data.J
+        self.tau = self._implicit.tau
         # RK4 stage buffers: rows are stages 1..4 of q, v and a.
         self._Q = np.zeros((4, model.nv))
         self._V = np.zeros((4, model.nv))
@@ -203,14 +240,28 @@ class Simulator:
         Leaves the step's first-stage contact forces in ``self.fext``/``self.grf`` and
         its torques in ``self.tau``; returns the new gait events.
         """
-        grf = self.contact_forces(q, v, update_anchors=True)
+        if self.integrator == LINEARLY_IMPLICIT:
+            # M, b and the Jacobians of the implicit step, and the kinematics the contact reads.
+            pin.computeAllTerms(self.model, self.data, q, v)
+            grf = self.feet.compute(self.placements, self.motions, self.forces, True)
+        else:
+            grf = self.contact_forces(q, v, update_anchors=True)
         events = detector.update(t, grf[:, 1]) if detector is not None else []
         self.controller.update(t, q, v, grf, events)
         self.controller.torques(t, q, v, self.tau)
         return events
 
     def finish_step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float):
-        """Stages 1-4 of RK4 after :meth:`begin_step`; returns new arrays (q, v) at t + dt."""
+        """The rest of the step after :meth:`begin_step`; returns new arrays (q, v) at t + dt."""
+        if self.integrator == LINEARLY_IMPLICIT:
+            damping = self._implicit.damping
+            damping.fill(0.0)
+            self.controller.damping(t, q, v, damping)
+            q_new = np.empty_like(q)
+            v_new = np.empty_like(v)
+            linearly_implicit_update(self._mass_matrix, self._nle, self._jacobians, self.placements, self.forces,
+                                     self._contact_workspace, self._implicit.workspace, q, v, dt, q_new, v_new)
+            return q_new, v_new
         Q, V, A = self._Q, self._V, self._A
         Q[0] = q
         V[0] = v
@@ -225,7 +276,7 @@ class Simulator:
         return q_new, v_new
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float):
-        """One RK4 step from (t, q, v) without event detection; returns (q, v) at t + dt."""
+        """One step of the current integrator from (t, q, v) without event detection; returns (q, v) at t + dt."""
         self.begin_step(t, q, v)
         return self.finish_step(t, q, v, dt)
 
@@ -249,6 +300,12 @@ class Simulator:
                 is recorded for them).
             progress: optional callable ``progress(t_s)``, called about 100 times.
         """
+        if options.integrator == LINEARLY_IMPLICIT and not callable(getattr(self.controller, "damping", None)):
+            raise ConfigError(
+                f"controller {type(self.controller).__name__} has no damping(t, q, v, out), which the"
+                f" {LINEARLY_IMPLICIT} integrator needs; give it one or use integrator = {RK4!r}"
+            )
+        self.integrator = options.integrator
         dt = options.dt_s
         n_steps = round(options.duration_s / dt)
         every = max(1, round(options.record_interval_s / dt))
@@ -305,5 +362,5 @@ class Simulator:
         return SimulationResult(
             t=ts[:rec], q=qs[:rec], v=vs[:rec], tau=taus[:rec], grf=grfs[:rec],
             joint_names=self.gait_model.joint_names, events=sorted(detector.events, key=lambda e: e.time_s),
-            status=status, reason=reason, dt_s=dt,
+            status=status, reason=reason, dt_s=dt, integrator=options.integrator,
         )

@@ -139,3 +139,7 @@ class AmputeeController:
                 out[i] += tau
         self.prosthesis.add_torques(q, v, out)
 
+    def damping(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+        """Add -d tau / d v to ``out`` (nv, nv): the PD law's and the prosthesis's (replayed torques have none)."""
+        self._tracking.damping(t, q, v, out)
+        self.prosthesis.add_damping(q, v, out)

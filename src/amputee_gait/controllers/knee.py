@@ -174,6 +174,45 @@ def knee_mechanism_torque(kind, theta, theta_dot, g, coefficient, rest_rad, omeg
 
 
 @numba.njit(cache=True)
+def hydraulic_damping_derivative(theta, theta_dot, g, coefficient, max_force):
+    """d tau / d theta_dot of the hydraulic damper, N*m*s/rad (<= 0).
+
+    Below the relief force ``tau = -C |L'|^3 |theta_dot| theta_dot``, so the slope is
+    ``-2 C |L'|^3 |theta_dot|``; at the relief force the torque no longer depends on the rate.
+    """
+    _, dl = damper_length(theta, g)
+    l_dot = dl * theta_dot
+    if coefficient * l_dot * l_dot >= max_force:
+        return 0.0
+    return -2.0 * coefficient * abs(dl) ** 3 * abs(theta_dot)
+
+
+@numba.njit(cache=True)
+def friction_damping_derivative(theta_dot, coefficient, omega_reg):
+    """d tau / d theta_dot of the regularised friction knee, N*m*s/rad: ``-(D / omega_reg) sech^2``."""
+    c = math.cosh(theta_dot / omega_reg)
+    return -coefficient / (omega_reg * c * c)
+
+
+@numba.njit(cache=True)
+def knee_mechanism_damping_derivative(kind, theta, theta_dot, g, coefficient, omega_reg, max_force):
+    """d tau / d theta_dot (N*m*s/rad) of :func:`knee_mechanism_torque`; the elastic aid has none."""
+    if kind == 0:
+        return hydraulic_damping_derivative(theta, theta_dot, g, coefficient, max_force)
+    if kind == 1:
+        return 0.0
+    return friction_damping_derivative(theta_dot, coefficient, omega_reg)
+
+
+@numba.njit(cache=True)
+def extension_stop_damping_derivative(theta, theta_dot, stop_rad, stiffness, damping):
+    """d tau / d theta_dot of :func:`extension_stop_torque`: ``-damping`` while the stop pushes, else 0."""
+    if theta >= stop_rad or stiffness * (stop_rad - theta) - damping * theta_dot <= 0.0:
+        return 0.0
+    return -damping
+
+
+@numba.njit(cache=True)
 def extension_stop_torque(theta, theta_dot, stop_rad, stiffness, damping):
     """One-sided spring-damper below ``stop_rad``: pushes into flexion, never pulls."""
     if theta >= stop_rad:

@@ -207,6 +207,30 @@ def pd_torques(t, q, v, coeffs, params, out):
             out[idx[3 * side]] += params[_P_LOAD + side] * (hat - hip_sum)
 
 
+@numba.njit(cache=True)
+def pd_damping(params, damping):
+    """Add eq. 4's damping, -d tau / d v (N*m*s/rad), to the (nv, nv) matrix ``damping``.
+
+    Each joint's C_i on its diagonal; the HAT's C on root_pitch in residual mode.
+    In stance_hip mode the hips carry ``share * (hat - hip_sum)`` as well, which
+    couples them to each other and to root_pitch (not symmetric).
+    """
+    idx = np.empty(7, dtype=np.int64)
+    for k in range(7):
+        idx[k] = int(params[_P_IDX + k])
+    for k in range(6):
+        damping[idx[k], idx[k]] += params[_P_C + k]
+    if params[_P_MODE] == 0.0:
+        damping[idx[6], idx[6]] += params[_P_C + 6]
+        return
+    for side in range(2):
+        share = params[_P_LOAD + side]
+        hip = idx[3 * side]
+        damping[hip, idx[6]] += share * params[_P_C + 6]
+        for other in range(2):
+            damping[hip, idx[3 * other]] -= share * params[_P_C + 3 * other]
+
+
 class PDTrackingController:
     """The :class:`~amputee_gait.simulation.Controller` of the normal walk (eq. 4)."""
 
@@ -264,3 +288,7 @@ class PDTrackingController:
 
     def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
         pd_torques(t, q, v, self._coeffs, self._p, out)
+
+    def damping(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+        """Add -d tau / d v of :meth:`torques` to ``out`` (nv, nv), N*m*s/rad."""
+        pd_damping(self._p, out)

@@ -18,7 +18,15 @@ import numpy as np
 
 from ..errors import ConfigError, reject_unknown_keys
 from ..model import GaitModel
-from .knee import KNEE_KINDS, N_GEOMETRY, KneeGeometry, extension_stop_torque, knee_mechanism_torque
+from .knee import (
+    KNEE_KINDS,
+    N_GEOMETRY,
+    KneeGeometry,
+    extension_stop_damping_derivative,
+    extension_stop_torque,
+    knee_mechanism_damping_derivative,
+    knee_mechanism_torque,
+)
 
 # Layout of the kernel's parameter vector.
 _P_KNEE_Q, _P_ANKLE_Q, _P_KIND, _P_KNEE_COEFF, _P_REST, _P_OMEGA = 0, 1, 2, 3, 4, 5
@@ -132,6 +140,21 @@ def prosthesis_torques(q, v, p, out):
     out[ia] += p[_P_ANKLE_K] * (p[_P_ANKLE_REST] - q[ia]) - p[_P_ANKLE_C] * v[ia]
 
 
+@numba.njit(cache=True)
+def prosthesis_damping(q, v, p, damping):
+    """Add the knee's and ankle's damping, -d tau / d v (N*m*s/rad), to the (nv, nv) matrix ``damping``."""
+    iq = int(p[_P_KNEE_Q])
+    theta = q[iq]
+    theta_dot = v[iq]
+    g = p[_P_GEOMETRY:_N_P]
+    damping[iq, iq] -= knee_mechanism_damping_derivative(
+        int(p[_P_KIND]), theta, theta_dot, g, p[_P_KNEE_COEFF], p[_P_OMEGA], p[_P_MAX_FORCE]
+    )
+    damping[iq, iq] -= extension_stop_damping_derivative(theta, theta_dot, p[_P_STOP], p[_P_STOP_K], p[_P_STOP_C])
+    ia = int(p[_P_ANKLE_Q])
+    damping[ia, ia] += p[_P_ANKLE_C]
+
+
 class ProsthesisController:
     """Passive torques of the prosthetic knee and ankle; ``update`` switches stance/swing values."""
 
@@ -167,3 +190,6 @@ class ProsthesisController:
 
     def add_torques(self, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
         prosthesis_torques(q, v, self._p, out)
+
+    def add_damping(self, q: np.ndarray, v: np.ndarray, damping: np.ndarray) -> None:
+        prosthesis_damping(q, v, self._p, damping)
