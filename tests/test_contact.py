@@ -397,7 +397,7 @@ def _pushed_stand(gm, sole_height, push_fraction_of_mu_s_weight):
     q0 = np.zeros(gm.model.nq)
     q0[gm.q_index("root_z")] = sole_height + 0.005  # dropped from 5 mm
     sim = Simulator(gm, HoldPostureAndPush(gm, push))
-    result = sim.run(q0, np.zeros(gm.model.nv), SimulationOptions(duration_s=WINDOW_S[1], record_interval_s=0.01))
+    result = sim.run(q0, np.zeros(gm.model.nv), SimulationOptions(integrator="rk4", duration_s=WINDOW_S[1], record_interval_s=0.01))
     assert result.status == "completed", result.reason
     in_window = (result.t >= WINDOW_S[0] - 1e-9) & (result.t <= WINDOW_S[1] + 1e-9)
     soles = np.array([_sole_x(gm, q) for q in result.q[in_window]])

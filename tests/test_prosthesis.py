@@ -208,7 +208,7 @@ def amputee_walks(prosthetic):
         params = ProsthesisParameters(knee=knee, knee_stance=stance, knee_swing=swing)
         controller = AmputeeController(gm, reference, normal, params, side=side)
         result = simulate_with_controller(gm, reference, controller, normal.hat_pitch_target_rad,
-                                          SimulationOptions(duration_s=3.0))
+                                          SimulationOptions(integrator="rk4", duration_s=3.0))
         walks[knee] = (result, params)
     return walks
 

@@ -29,7 +29,7 @@ from amputee_gait.simulation import SimulationOptions, Simulator
 from amputee_gait.urdf_builder import SIDES
 from amputee_gait.walk import simulate_walk
 
-DEFAULT_DT = SimulationOptions().dt_s
+DEFAULT_DT = SimulationOptions(integrator="rk4").dt_s
 G = 9.81
 
 
@@ -103,7 +103,7 @@ def _flight(dt):
     gm = load_model("normal")
     q0, v0 = _flight_state(gm)
     # Fall criteria switched off: the body somersaults freely in the air.
-    options = SimulationOptions(dt_s=dt, duration_s=2.0, record_interval_s=0.01, fall_pitch_rad=1e9)
+    options = SimulationOptions(integrator="rk4", dt_s=dt, duration_s=2.0, record_interval_s=0.01, fall_pitch_rad=1e9)
     result = Simulator(gm, ZeroTorques()).run(q0, v0, options)
     m = gm.model
     d = m.createData()
@@ -133,7 +133,7 @@ def test_free_flight_conserves_energy_at_the_default_step():
     assert drift < 1e-6 * scale, (drift, scale)
 
 
-@pytest.mark.parametrize("dt", [2 * DEFAULT_DT, DEFAULT_DT])
+@pytest.mark.parametrize("dt", [DEFAULT_DT, DEFAULT_DT / 2])
 def test_free_flight_energy_drift_scales_as_dt_to_the_fourth(dt):
     coarse, _, _ = _flight(dt)
     fine, _, _ = _flight(dt / 2)
@@ -151,7 +151,7 @@ def dropped_stand(gm, sole_height):
     q0 = np.zeros(gm.model.nq)
     q0[gm.q_index("root_z")] = sole_height + 0.01  # 1 cm above the ground
     result = Simulator(gm, HoldPosture(gm)).run(
-        q0, np.zeros(gm.model.nv), SimulationOptions(duration_s=2.5, record_interval_s=0.005)
+        q0, np.zeros(gm.model.nv), SimulationOptions(integrator="rk4", duration_s=2.5, record_interval_s=0.005)
     )
     return result
 
@@ -194,7 +194,7 @@ def _walk(gains, dt):
     """The first gait cycle of the walk with gains ``gains`` (a key of GAINS) at step ``dt``."""
     gm = load_model("normal")
     reference = load_reference()
-    options = SimulationOptions(dt_s=dt, duration_s=reference.cycle_s, record_interval_s=0.002)
+    options = SimulationOptions(integrator="rk4", dt_s=dt, duration_s=reference.cycle_s, record_interval_s=0.002)
     result = simulate_walk(gm, reference, GAINS[gains](), options)
     assert result.status == "completed", result.reason
     return result
@@ -260,7 +260,7 @@ def _standing(gm, sole_height):
 
 def test_nan_torques_end_the_run_as_diverged(gm, sole_height):
     q0, v0 = _standing(gm, sole_height)
-    result = Simulator(gm, NaNTorques()).run(q0, v0, SimulationOptions(duration_s=2.0))
+    result = Simulator(gm, NaNTorques()).run(q0, v0, SimulationOptions(integrator="rk4", duration_s=2.0))
     assert result.status == "diverged"
     assert result.fell
     assert "non-finite" in result.reason
@@ -270,7 +270,7 @@ def test_nan_torques_end_the_run_as_diverged(gm, sole_height):
 
 def test_a_limp_biped_collapses_and_the_run_says_so(gm, sole_height):
     q0, v0 = _standing(gm, sole_height)
-    options = SimulationOptions(duration_s=3.0)
+    options = SimulationOptions(integrator="rk4", duration_s=3.0)
     result = Simulator(gm, ZeroTorques()).run(q0, v0, options)
     assert result.status == "fell"
     assert "hip height" in result.reason and "t = " in result.reason

@@ -14,8 +14,19 @@ from pathlib import Path
 from . import __version__
 from .argtypes import positive_float, positive_int
 from .errors import AmputeeGaitError, ConfigError
+from .linearly_implicit import INTEGRATORS, LARGEST_TESTED_STEP_S, LINEARLY_IMPLICIT
 from .optimisation.commands import add_optimise_parser
 from .visualisation.commands import add_plot_parser, add_replay_parser
+
+
+INTEGRATOR_HELP = (
+    "integrator: " + ", ".join(f"{name} (largest step {LARGEST_TESTED_STEP_S[name]} s)" for name in INTEGRATORS)
+    + f"; default {LINEARLY_IMPLICIT}, implicit in the damping; rk4 is the paper's method and the tests' reference"
+)
+
+
+def _add_integrator(p) -> None:
+    p.add_argument("--integrator", choices=INTEGRATORS, default=LINEARLY_IMPLICIT, help=INTEGRATOR_HELP)
 
 
 def _add_simulate(sub) -> None:
@@ -26,7 +37,9 @@ def _add_simulate(sub) -> None:
     p.add_argument("--reference", default="winter1991",
                    help="reference gait: winter1991 (default), winter_a1, or a normative CSV path")
     p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles to simulate (default 10)")
-    p.add_argument("--dt", type=positive_float, default=None, help="RK4 step in s (default: the converged step)")
+    p.add_argument("--dt", type=positive_float, default=None,
+                   help="integration step in s (default: the integrator's largest tested step)")
+    _add_integrator(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=_run_simulate)
 
@@ -51,6 +64,7 @@ def _add_compare(sub) -> None:
                    help="normal-walk gains, also driving the intact joints (default: the shipped gains)")
     p.add_argument("--intact", choices=("pd", "replay"), default="pd",
                    help="drive the intact joints by the normal PD law (default) or replay its torques")
+    _add_integrator(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=_run_compare)
 
@@ -62,6 +76,7 @@ def _add_reproduce(sub) -> None:
     p.add_argument("--from-scratch", action="store_true",
                    help="rerun the four optimisation jobs first (long; run again to resume)")
     p.add_argument("--workers", type=positive_int, default=2, help="processes for --from-scratch (default 2)")
+    _add_integrator(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(handler=_run_reproduce)
 
@@ -88,7 +103,7 @@ def _run_simulate(args) -> int:
 
     summary = run_normal_walk(
         out_dir=args.out, model=args.model, gains=args.gains, reference=args.reference,
-        cycles=args.cycles, dt_s=args.dt, show_progress=not args.quiet,
+        cycles=args.cycles, dt_s=args.dt, show_progress=not args.quiet, integrator=args.integrator,
     )
     print(format_summary(summary))
     print(f"wrote {args.out / 'trajectory.npz'} and {args.out / 'summary.json'}")
@@ -100,7 +115,7 @@ def _run_reproduce(args) -> int:
     from .report import reproduce
 
     comparison = reproduce(args.out, cycles=args.cycles, from_scratch=args.from_scratch, workers=args.workers,
-                           show_progress=not args.quiet)
+                           show_progress=not args.quiet, integrator=args.integrator)
     print(format_comparison(comparison))
     print(f"wrote {args.out / 'report.html'} (open it in a browser) and {args.out / 'comparison.json'}")
     return 0
@@ -110,7 +125,8 @@ def _run_compare(args) -> int:
     from .comparison import format_comparison, run_comparison
 
     comparison = run_comparison(args.out, models=args.model, prostheses=args.prosthesis, cycles=args.cycles,
-                                intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains)
+                                intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains,
+                                integrator=args.integrator)
     print(format_comparison(comparison))
     print(f"wrote {args.out / 'comparison.json'}")
     return 0

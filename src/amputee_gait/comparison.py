@@ -12,6 +12,7 @@ from pathlib import Path
 
 from . import __version__
 from .io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
+from .linearly_implicit import LINEARLY_IMPLICIT
 from .metrics import compute_metrics
 from .model import load_model
 from .prosthesis_urdf import load_prosthetic_model
@@ -31,6 +32,8 @@ DEFAULT_PROSTHETIC_MODEL = "transfemoral"
 
 def _walk_entry(result, metrics) -> dict:
     return {
+        "integrator": result.integrator,
+        "dt_s": result.dt_s,
         "fell": result.fell,
         "status": result.status,
         "reason": result.reason,
@@ -51,6 +54,7 @@ def run_comparison(
     intact: str = "pd",
     show_progress: bool = True,
     normal_gains: Path | None = None,
+    integrator: str = LINEARLY_IMPLICIT,
 ) -> dict:
     """Simulate normal + every (model, prosthesis) pair; write ``comparison.json``; return it.
 
@@ -61,6 +65,7 @@ def run_comparison(
         intact: how the intact joints are driven (``pd`` or ``replay``).
         normal_gains: the normal walk's gains file, also driving the amputees'
             intact joints (default: the shipped gains).
+        integrator: the integrator of every walk, at its largest tested step.
     """
     out_dir = Path(out_dir)
     reference = load_reference()
@@ -73,7 +78,7 @@ def run_comparison(
     normal = load_gains(normal_gains)
     runs = 1 + len(loaded_models) * len(params)
     with progress_bar(runs, show_progress, "walks", unit="walks") as tick:
-        options = walk_options(cycles, normal.cycle_s or reference.cycle_s)
+        options = walk_options(cycles, normal.cycle_s or reference.cycle_s, integrator=integrator)
         result = simulate_walk(normal_model, reference, normal, options)
         metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
@@ -89,7 +94,7 @@ def run_comparison(
                 if label in entries:
                     label = f"{label}:{Path(path).stem}"
                 walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles,
-                                           normal_gains=normal_gains, intact=intact)
+                                           normal_gains=normal_gains, intact=intact, integrator=integrator)
                 entry = {
                     "knee": prosthesis.knee,
                     "model": str(gait_model.path),

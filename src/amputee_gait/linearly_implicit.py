@@ -20,8 +20,8 @@ unconditionally stable, while the stiffnesses (contact omega ~ 570 rad/s, PD
 ~ 410 rad/s) allow steps of a few milliseconds to the symplectic Euler update.
 The method is first-order accurate for any bounded D; D only buys stability.
 
-Per step: one ``pin.computeAllTerms`` (M, b, the joint Jacobians and the
-kinematics the contact reads), the contact forces, the controller's torques and
+Per step: Pinocchio's ``nonLinearEffects``, ``computeJointJacobians`` and ``crba``
+(b with the kinematics the contact reads, the joint Jacobians, M), the contact forces, the controller's torques and
 damping, then one compiled kernel that assembles the 9 x 9 system through views
 of Pinocchio's memory and solves it. The system is solved by LU with partial
 pivoting rather than Cholesky: in ``hat_mode = "stance_hip"`` the hips share the

@@ -18,6 +18,7 @@ from .controllers.pd_tracking import PDTrackingParameters
 from .controllers.prosthesis import ProsthesisParameters
 from .errors import ConfigError
 from .io import DATA_DIR, load_gains, read_json
+from .linearly_implicit import LINEARLY_IMPLICIT
 from .metrics import GaitMetrics, compute_metrics
 from .model import GaitModel, load_model
 from .reference import GaitReference
@@ -57,11 +58,13 @@ class ProsthesisWalk:
 
 
 @lru_cache(maxsize=4)
-def normal_torque_profile(normal_gains_path: str, reference: GaitReference) -> TorqueProfile:
+def normal_torque_profile(
+    normal_gains_path: str, reference: GaitReference, integrator: str = LINEARLY_IMPLICIT
+) -> TorqueProfile:
     """Torques of the normal walk under the given gains, averaged over its strides (cached)."""
     gait_model = load_model("normal")
     params = load_gains(Path(normal_gains_path))
-    options = walk_options(PROFILE_CYCLES, params.cycle_s or reference.cycle_s)
+    options = walk_options(PROFILE_CYCLES, params.cycle_s or reference.cycle_s, integrator=integrator)
     result = simulate_walk(gait_model, reference, params, options)
     if result.fell:
         raise ConfigError(f"the normal walk under {normal_gains_path} fails ({result.reason}); no torques to replay")
@@ -78,14 +81,15 @@ def simulate_prosthesis(
     intact: str = "pd",
     dt_s: float | None = None,
     progress=None,
+    integrator: str = LINEARLY_IMPLICIT,
 ) -> ProsthesisWalk:
     """Simulate ``cycles`` gait cycles of the amputee walk and measure it."""
     gains_path = Path(normal_gains) if normal_gains is not None else DATA_DIR / "default_gains.json"
     normal: PDTrackingParameters = load_gains(gains_path)
-    profile = normal_torque_profile(str(gains_path), reference) if intact == "replay" else None
+    profile = normal_torque_profile(str(gains_path), reference, integrator) if intact == "replay" else None
     controller = AmputeeController(gait_model, reference, normal, prosthesis, side=side, intact=intact,
                                    torque_profile=profile)
-    options = walk_options(cycles, normal.cycle_s or reference.cycle_s, dt_s)
+    options = walk_options(cycles, normal.cycle_s or reference.cycle_s, dt_s, integrator)
     result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
                                       progress=progress)
     return ProsthesisWalk(result, compute_metrics(result, reference, gait_model.total_mass_kg), side)

@@ -19,6 +19,7 @@ from . import __version__
 from .comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
 from .errors import ConfigError
 from .io import DATA_DIR, atomic_write_bytes
+from .linearly_implicit import LINEARLY_IMPLICIT
 from .prosthesis_walk import SHIPPED_PROSTHESES
 
 # A wheel carries the top-level jobs/ inside the package; a source checkout reads it where it is.
@@ -82,9 +83,13 @@ td:not(:first-child) { text-align: right; } img { max-width: 100%; display: bloc
 
 
 def reproduce(
-    out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True
+    out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True,
+    integrator: str = LINEARLY_IMPLICIT,
 ) -> dict:
-    """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison."""
+    """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison.
+
+    ``integrator`` integrates the study's walks; the jobs of ``from_scratch`` use their own ``[simulation]``.
+    """
     from .reference import load_reference
     from .visualisation.figures import (
         convergence_figure,
@@ -107,7 +112,7 @@ def reproduce(
         if missing:
             raise ConfigError(f"the optimisations did not write {', '.join(map(str, missing))}")
     comparison = run_comparison(out_dir, prostheses=prostheses, cycles=cycles, show_progress=show_progress,
-                                normal_gains=gains)
+                                normal_gains=gains, integrator=integrator)
     reference = load_reference(comparison["reference"])
     figures_dir = out_dir / "figures"
     normal = load_run(out_dir / "normal", label="normal")

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from . import __version__
 from .io import DEFAULT_GAINS, load_gains, save_trajectory, write_json
+from .linearly_implicit import LINEARLY_IMPLICIT
 from .metrics import compute_metrics
 from .model import load_model
 from .reference import load_reference
@@ -23,13 +24,14 @@ def run_normal_walk(
     cycles: int = 10,
     dt_s: float | None = None,
     show_progress: bool = True,
+    integrator: str = LINEARLY_IMPLICIT,
 ) -> dict:
     """Simulate ``cycles`` gait cycles of the normal walk; write trajectory.npz and summary.json."""
     gait_model = load_model(model)
     ref = load_reference(reference)
     parameters = load_gains(gains)
     cycle_s = parameters.cycle_s or ref.cycle_s
-    options = walk_options(cycles, cycle_s, dt_s)
+    options = walk_options(cycles, cycle_s, dt_s, integrator)
     with progress_bar(options.duration_s, show_progress, "simulating") as update:
         result = simulate_walk(gait_model, ref, parameters, options, progress=update)
     metrics = compute_metrics(result, ref, gait_model.total_mass_kg)
@@ -52,6 +54,7 @@ def run_normal_walk(
         "reference": ref.name,
         "gains": str(gains or DEFAULT_GAINS),
         "controller": asdict(parameters),
+        "integrator": options.integrator,
         "dt_s": options.dt_s,
         "amputee_gait_version": __version__,
     }

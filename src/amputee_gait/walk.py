@@ -21,6 +21,7 @@ from .errors import ConfigError
 from .metrics import MIN_STRIDE_FRACTION
 from .model import CONTACT_FRAMES, GaitModel
 from .reference import GaitReference
+from .linearly_implicit import LINEARLY_IMPLICIT
 from .simulation import SimulationOptions, SimulationResult, Simulator
 from .urdf_builder import SIDES
 
@@ -30,14 +31,18 @@ STARTS = ("stance_foot_fixed", "reference_speed")
 TIME_PER_CYCLE_MARGIN = 1.5
 
 
-def walk_options(cycles: int, cycle_s: float, dt_s: float | None = None) -> SimulationOptions:
+def walk_options(
+    cycles: int, cycle_s: float, dt_s: float | None = None, integrator: str = LINEARLY_IMPLICIT
+) -> SimulationOptions:
     """Options for a walk of ``cycles`` gait cycles of about ``cycle_s`` each.
 
     It stops once the right foot has completed them (scuffs and bounces merged
     as in :mod:`~amputee_gait.metrics`), with time to spare for a slower walk.
+    ``dt_s=None`` is the integrator's largest tested step.
     """
     return SimulationOptions(
-        dt_s=dt_s or SimulationOptions.dt_s,
+        integrator=integrator,
+        dt_s=dt_s,
         duration_s=(cycles + 1) * cycle_s * TIME_PER_CYCLE_MARGIN,
         stop_after_strides=cycles,
         min_stride_s=MIN_STRIDE_FRACTION * cycle_s,

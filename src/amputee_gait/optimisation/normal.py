@@ -13,7 +13,8 @@ Job sections::
     fall_penalty_deg = 100.0
     [simulation]
     cycles = 6                 # gait cycles simulated; the first is not scored
-    dt_s = 5e-4                # RK4 step, s
+    integrator = "linearly_implicit"   # or "rk4"; see integration_settings.py
+    dt_s = 2e-3                # step, s (default: the integrator's largest tested step)
 
 The cost runs :func:`~amputee_gait.walk.simulate_walk` and scores it with
 :func:`~.walk_cost.walk_cost`; the best parameters are written as ``gains.json``,
@@ -33,9 +34,10 @@ from ..io import save_gains
 from ..model import GaitModel, load_model, shipped_models
 from ..reference import SHIPPED as SHIPPED_REFERENCES
 from ..reference import GaitReference, load_reference
-from ..simulation import SimulationOptions
+from ..linearly_implicit import LARGEST_TESTED_STEP_S, LINEARLY_IMPLICIT
 from ..walk import simulate_walk, walk_options
 from .gain_parameters import GainParameterisation, parse_gain_parameters
+from .integration_settings import parse_integration
 from .problem import Evaluation, FreeParameter
 from .toml_tables import Table
 from .walk_cost import WalkCostWeights, parse_walk_cost, walk_cost
@@ -61,7 +63,8 @@ class NormalGaitProblem:
         parameterisation: free parameters and the fixed rest of the controller.
         weights: the cost's weights.
         cycles: gait cycles simulated (the first is not scored).
-        dt_s: RK4 step, s.
+        dt_s: integration step, s.
+        integrator: ``linearly_implicit`` or ``rk4``.
     """
 
     kind: ClassVar[str] = "normal"
@@ -70,7 +73,8 @@ class NormalGaitProblem:
     parameterisation: GainParameterisation
     weights: WalkCostWeights
     cycles: int = 6
-    dt_s: float = SimulationOptions.dt_s
+    dt_s: float = LARGEST_TESTED_STEP_S[LINEARLY_IMPLICIT]
+    integrator: str = LINEARLY_IMPLICIT
 
     @property
     def free(self) -> tuple[FreeParameter, ...]:
@@ -80,7 +84,7 @@ class NormalGaitProblem:
         gait_model, reference = _load(self.model, self.reference)
         parameters = self.parameterisation.controller_parameters(x)
         cycle_s = parameters.cycle_s or reference.cycle_s
-        options = walk_options(self.cycles, cycle_s, self.dt_s)
+        options = walk_options(self.cycles, cycle_s, self.dt_s, self.integrator)
         result = simulate_walk(gait_model, reference, parameters, options)
         cost, terms = walk_cost(
             result, reference, self.weights, gait_model.total_mass_kg, self.cycles, cycle_s,
@@ -93,7 +97,7 @@ class NormalGaitProblem:
             "model": {"name": self.model, "reference": self.reference},
             "parameters": self.parameterisation.to_dict(),
             "cost": self.weights.to_dict(),
-            "simulation": {"cycles": self.cycles, "dt_s": self.dt_s},
+            "simulation": {"cycles": self.cycles, "integrator": self.integrator, "dt_s": self.dt_s},
         }
 
     def write_outputs(self, out_dir: Path, x: np.ndarray, provenance: dict) -> list[str]:
@@ -120,6 +124,6 @@ def parse_problem(root: Table, base_dir: Path) -> NormalGaitProblem:
     weights = parse_walk_cost(root.table("cost"))
     simulation = root.table("simulation")
     cycles = simulation.integer("cycles", NormalGaitProblem.cycles, minimum=2)
-    dt_s = simulation.number("dt_s", NormalGaitProblem.dt_s, positive=True, maximum=0.01)
+    integrator, dt_s = parse_integration(simulation)
     simulation.finish()
-    return NormalGaitProblem(model, reference, parameterisation, weights, cycles, dt_s)
+    return NormalGaitProblem(model, reference, parameterisation, weights, cycles, dt_s, integrator)

@@ -17,7 +17,8 @@ Job sections::
     fall_penalty_deg = 100.0
     [simulation]
     cycles = 6
-    dt_s = 5e-4
+    integrator = "linearly_implicit"   # or "rk4"; see integration_settings.py
+    dt_s = 2e-3                        # default: the integrator's largest tested step
 
 The cost is the paper's metric: the mean absolute difference of the prosthetic
 knee flexion and ankle angle from the normal reference over the gait cycle (the
@@ -41,12 +42,13 @@ from ..controllers.knee import KNEE_KINDS
 from ..controllers.prosthesis import ProsthesisParameters
 from ..errors import AmputeeGaitError, ConfigError
 from ..io import DEFAULT_GAINS, load_gains, write_json
+from ..linearly_implicit import LARGEST_TESTED_STEP_S, LINEARLY_IMPLICIT
 from ..model import GaitModel, shipped_models
 from ..prosthesis_urdf import load_prosthetic_model
 from ..prosthesis_walk import simulate_prosthesis
 from ..reference import SHIPPED as SHIPPED_REFERENCES
 from ..reference import GaitReference, load_reference
-from ..simulation import SimulationOptions
+from .integration_settings import parse_integration
 from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
 from .toml_tables import Table
 from .walk_cost import fall_penalty
@@ -103,7 +105,8 @@ class ProsthesisDesignProblem:
     free: tuple[FreeParameter, ...]
     weights: ProsthesisCostWeights
     cycles: int = 6
-    dt_s: float = SimulationOptions.dt_s
+    dt_s: float = LARGEST_TESTED_STEP_S[LINEARLY_IMPLICIT]
+    integrator: str = LINEARLY_IMPLICIT
 
     @property
     def normal_gains_path(self) -> Path:
@@ -123,7 +126,8 @@ class ProsthesisDesignProblem:
         except ConfigError as exc:  # e.g. stance_off_n above stance_on_n in a corner of the bounds
             return Evaluation(cost=2.0 * self.weights.fall_penalty_deg, metrics={"invalid": str(exc)})
         walk = simulate_prosthesis(gait_model, side, reference, prosthesis, self.cycles,
-                                   normal_gains=self.normal_gains_path, intact=self.intact, dt_s=self.dt_s)
+                                   normal_gains=self.normal_gains_path, intact=self.intact, dt_s=self.dt_s,
+                                   integrator=self.integrator)
         cycle_s = _normal_cycle_s(str(self.normal_gains_path), reference)
         terms = [(self.weights.knee_weight, walk.knee_mean_abs_diff_deg),
                  (self.weights.ankle_weight, walk.ankle_mean_abs_diff_deg)]
@@ -150,7 +154,7 @@ class ProsthesisDesignProblem:
             "parameters": {"free": free_to_dict(self.free)},
             "cost": {"knee_weight": self.weights.knee_weight, "ankle_weight": self.weights.ankle_weight,
                      "fall_penalty_deg": self.weights.fall_penalty_deg},
-            "simulation": {"cycles": self.cycles, "dt_s": self.dt_s},
+            "simulation": {"cycles": self.cycles, "integrator": self.integrator, "dt_s": self.dt_s},
         }
 
     def write_outputs(self, out_dir: Path, x: np.ndarray, provenance: dict) -> list[str]:
@@ -223,7 +227,7 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         raise ConfigError(f"{root.source}: cost: knee_weight and ankle_weight are both 0")
     simulation = root.table("simulation")
     cycles = simulation.integer("cycles", ProsthesisDesignProblem.cycles, minimum=2)
-    dt_s = simulation.number("dt_s", ProsthesisDesignProblem.dt_s, positive=True, maximum=0.01)
+    integrator, dt_s = parse_integration(simulation)
     simulation.finish()
     return ProsthesisDesignProblem(model, reference, normal_gains, intact, tuple(fixed.items()), free, weights,
-                                   cycles, dt_s)
+                                   cycles, dt_s, integrator)
