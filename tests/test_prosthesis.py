@@ -159,7 +159,7 @@ def test_the_spring_alone_conserves_energy_in_free_flight(prosthetic, geometry):
     gm, side = prosthetic
     k = 20000.0
     controller = _SpringOnly(gm, side, k)
-    sim = Simulator(gm, controller)
+    sim = Simulator(gm, controller, integrator="rk4")
     q = np.zeros(gm.model.nq)
     q[gm.q_index("root_z")] = 5.0  # far above the ground: no contact
     q[gm.q_index(f"{side}_knee")] = 0.6

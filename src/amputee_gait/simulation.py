@@ -178,10 +178,11 @@ class SimulationResult:
 class Simulator:
     """Simulation of a :class:`GaitModel` under a :class:`Controller`, by either integrator.
 
-    ``integrator`` is set by :meth:`run` from its options; :meth:`step` uses the current one.
+    :meth:`step` uses ``integrator``; :meth:`run` sets it from its options.
     """
 
-    def __init__(self, gait_model: GaitModel, controller: Controller, contact: ContactParameters | None = None):
+    def __init__(self, gait_model: GaitModel, controller: Controller, contact: ContactParameters | None = None,
+                 integrator: str = LINEARLY_IMPLICIT):
         self.gait_model = gait_model
         self.controller = controller
         self.contact = contact or ContactParameters()
@@ -199,7 +200,7 @@ class Simulator:
         self.motions = spatial_vectors_view(self.data.v, "joint velocities")
         self.forces = spatial_vectors_view(self.fext, "external forces")
         self.grf = self.feet.grf
-        self.integrator = LINEARLY_IMPLICIT
+        self.integrator = integrator
         self._implicit = LinearlyImplicitStep(model, self._foot_ids)
         # Views of Pinocchio's M (upper triangle), b and WORLD joint Jacobians, filled in begin_step.
         self._mass_matrix, self._nle, self._jacobians = self.data.M, self.data.nle, self.data.J
