@@ -65,7 +65,7 @@ def _point_jacobian_row(J, support, px, py, pz, axis, out):
 
 
 @numba.njit(cache=True)
-def _add_contact_terms(placements, J, forces, contact_ws, supports, v, rhs, damping, row):
+def contact_force_and_damping(placements, J, forces, contact_ws, supports, v, rhs, damping, row):
     """Add J^T f of both feet to ``rhs`` and their contact damping to ``damping``."""
     p = contact_ws[_WS_PARAMS:_WS_POINTS]
     points = contact_ws[_WS_POINTS:_WS_ANCHORS].reshape(_N_SIDES, _N_POINTS, 3)
@@ -166,7 +166,7 @@ def linearly_implicit_update(M, nle, J, placements, forces, contact_ws, ws, q, v
     A = ws[nv + nv * nv + 4 * nv:nv + 2 * nv * nv + 4 * nv].reshape(nv, nv)
     for k in range(nv):
         rhs[k] = tau[k] - nle[k]
-    _add_contact_terms(placements, J, forces, contact_ws, supports, v, rhs, damping, row)
+    contact_force_and_damping(placements, J, forces, contact_ws, supports, v, rhs, damping, row)
     for a in range(nv):
         rhs[a] *= h
         for b in range(nv):
@@ -184,6 +184,7 @@ class LinearlyImplicitStep:
     Attributes:
         tau: (nv,) the controller's torques at the step's state, N*m (N on the root translations).
         damping: (nv, nv) the controller's -d tau / d v, N*m*s/rad; the kernel adds the contact's.
+        supports: (2, nv) 1 where a coordinate moves the [right, left] foot, else 0.
     """
 
     def __init__(self, model, foot_joint_ids):
@@ -193,8 +194,8 @@ class LinearlyImplicitStep:
         ws = self.workspace
         self.tau = ws[0:nv]
         self.damping = ws[nv:nv + nv * nv].reshape(nv, nv)
-        supports = ws[nv + nv * nv:nv + nv * nv + 2 * nv].reshape(2, nv)
+        self.supports = ws[nv + nv * nv:nv + nv * nv + 2 * nv].reshape(2, nv)
         for s, j in enumerate(foot_joint_ids):
             for joint in model.supports[j]:
                 if joint > 0:
-                    supports[s, model.joints[joint].idx_v] = 1.0
+                    self.supports[s, model.joints[joint].idx_v] = 1.0

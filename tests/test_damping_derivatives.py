@@ -1,0 +1,199 @@
+"""The damping matrices of the linearly implicit step against finite differences of the forces.
+
+D = -d(force)/dv must be the true derivative of each velocity-dependent law, or the
+implicit step damps the wrong modes. Each law is differenced centrally in v with
+everything else held (the friction anchors, the controller's phase and stance):
+
+* each knee mechanism (hydraulic below and at its relief force, friction, elastic),
+  the extension stop (pushing, and clipped at zero), the ankle spring-damper;
+* the PD law, in residual and stance_hip mode (whose hips share the HAT torque by load);
+* the contact: J^T f of both feet, with J^T f itself checked against Pinocchio's RNEA
+  with external forces (an independent path through the kinematic tree).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from amputee_gait.controllers.knee import (
+    KNEE_KINDS,
+    KneeGeometry,
+    extension_stop_damping_derivative,
+    extension_stop_torque,
+    knee_mechanism_damping_derivative,
+    knee_mechanism_torque,
+)
+from amputee_gait.controllers.pd_tracking import PDTrackingController, PDTrackingParameters
+from amputee_gait.controllers.prosthesis import ProsthesisController, ProsthesisParameters
+from amputee_gait.io import load_gains
+from amputee_gait.linearly_implicit import contact_force_and_damping
+from amputee_gait.model import CONTACT_FRAMES, LEG_JOINTS
+from amputee_gait.prosthesis_urdf import load_prosthetic_model
+from amputee_gait.simulation import Simulator
+from amputee_gait.urdf_builder import SIDES
+
+H = 1e-6  # central-difference step in the velocity, rad/s or m/s
+
+
+@pytest.fixture(scope="module")
+def prosthetic():
+    return load_prosthetic_model("transfemoral")
+
+
+@pytest.fixture(scope="module")
+def geometry(prosthetic):
+    gait_model, side = prosthetic
+    return KneeGeometry.from_model(gait_model, side).as_array()
+
+
+def _central(f, x, h=H):
+    return (f(x + h) - f(x - h)) / (2 * h)
+
+
+# (kind, coefficient, theta, theta_dot): hydraulic at 110 kN s^2/m^2 reaches its 4 kN relief
+# force at |theta_dot| ~ 6 rad/s (|L'| ~ 0.031 m), so (0.18, -1.0) is below it and (0.18, -9.0) at it.
+MECHANISM_STATES = [
+    ("hydraulic", 1.1e5, 0.18, -1.0),
+    ("hydraulic", 1.1e5, 0.5, 2.5),
+    ("hydraulic", 1.1e5, 0.18, -9.0),
+    ("hydraulic", 3.0e3, 1.0, 4.0),
+    ("friction", 10.0, 0.3, 0.03),
+    ("friction", 10.0, 0.3, -0.2),
+    ("friction", 10.0, 0.3, 3.0),
+    ("elastic", 2.0e4, 0.6, 3.0),
+]
+
+
+@pytest.mark.parametrize(("kind", "coefficient", "theta", "theta_dot"), MECHANISM_STATES)
+def test_knee_mechanism_damping_is_the_derivative_of_its_torque(geometry, kind, coefficient, theta, theta_dot):
+    k = KNEE_KINDS.index(kind)
+    omega_reg, max_force = 0.1, 4000.0
+
+    def torque(w):
+        return knee_mechanism_torque(k, theta, w, geometry, coefficient, 0.2, omega_reg, max_force)
+
+    fd = _central(torque, theta_dot)
+    analytic = knee_mechanism_damping_derivative(k, theta, theta_dot, geometry, coefficient, omega_reg, max_force)
+    assert analytic == pytest.approx(fd, rel=1e-6, abs=1e-7)
+    assert analytic <= 0.0  # a damper's torque never grows with the rate it opposes
+
+
+def test_capped_and_uncapped_hydraulic_slopes_differ(geometry):
+    """The states above do reach both regimes: 2 C |L'|^3 |theta_dot| below, zero at the relief force."""
+    below = knee_mechanism_damping_derivative(0, 0.18, -1.0, geometry, 1.1e5, 0.1, 4000.0)
+    capped = knee_mechanism_damping_derivative(0, 0.18, -9.0, geometry, 1.1e5, 0.1, 4000.0)
+    assert below < -1.0 and capped == 0.0
+
+
+@pytest.mark.parametrize(("theta", "theta_dot"), [(-0.05, -1.0), (-0.05, 1.0), (-0.01, 8.0), (0.1, -1.0)])
+def test_extension_stop_damping_is_the_derivative_of_its_torque(theta, theta_dot):
+    stop, k, c = 0.0, 3000.0, 30.0
+    fd = _central(lambda w: extension_stop_torque(theta, w, stop, k, c), theta_dot)
+    assert extension_stop_damping_derivative(theta, theta_dot, stop, k, c) == pytest.approx(fd, abs=1e-6)
+
+
+@pytest.mark.parametrize("kind", KNEE_KINDS)
+@pytest.mark.parametrize("stance", [False, True])
+def test_prosthesis_damping_matrix_is_minus_the_torque_jacobian(prosthetic, kind, stance):
+    gait_model, side = prosthetic
+    controller = ProsthesisController(gait_model, side, ProsthesisParameters(knee=kind, knee_stance=5e4 if kind ==
+                                      "hydraulic" else ProsthesisParameters.knee_stance))
+    controller.switch.stance = stance
+    controller.update(np.array([[300.0 if stance else 0.0] * 2] * 2))
+    rng = np.random.default_rng(3)
+    nv = gait_model.model.nv
+    q = rng.uniform(-0.3, 0.3, nv)
+    q[gait_model.q_index(f"{side}_knee")] = -0.02  # on the extension stop
+    v = rng.uniform(-2.0, 2.0, nv)
+    v[gait_model.q_index(f"{side}_knee")] = -0.5
+
+    def torques(vv):
+        out = np.zeros(nv)
+        controller.add_torques(q, vv, out)
+        return out
+
+    fd = np.column_stack([_central(lambda x, i=i: torques(v + x * np.eye(nv)[i]), 0.0) for i in range(nv)])
+    damping = np.zeros((nv, nv))
+    controller.add_damping(q, v, damping)
+    np.testing.assert_allclose(damping, -fd, atol=1e-6, rtol=1e-6)
+    assert damping[gait_model.q_index(f"{side}_ankle")].sum() > 0  # the ankle damper is in
+
+
+@pytest.mark.parametrize("hat_mode", ["residual", "stance_hip"])
+def test_pd_damping_matrix_is_minus_the_torque_jacobian(gm, ref, hat_mode):
+    gains = load_gains().gains
+    controller = PDTrackingController(gm, ref, PDTrackingParameters(gains=gains, hat_mode=hat_mode))
+    controller.reset(0.0)
+    controller.update(0.0, np.zeros(9), np.zeros(9), np.array([[0.0, 500.0], [0.0, 250.0]]), [])
+    rng = np.random.default_rng(4)
+    q, v = rng.uniform(-0.3, 0.3, 9), rng.uniform(-2.0, 2.0, 9)
+
+    def torques(vv):
+        out = np.zeros(9)
+        controller.torques(0.3, q, vv, out)
+        return out
+
+    fd = np.column_stack([_central(lambda x, i=i: torques(v + x * np.eye(9)[i]), 0.0) for i in range(9)])
+    damping = np.zeros((9, 9))
+    controller.damping(0.3, q, v, damping)
+    np.testing.assert_allclose(damping, -fd, atol=1e-5, rtol=1e-7)
+    if hat_mode == "stance_hip":  # the load sharing couples the hips to the HAT: not symmetric
+        assert not np.allclose(damping, damping.T)
+
+
+class _NoTorques:
+    def update(self, t, q, v, grf, events):
+        pass
+
+    def torques(self, t, q, v, out):
+        out[:] = 0.0
+
+    def damping(self, t, q, v, out):
+        pass
+
+
+def _loaded_state(gm):
+    """Standing with flat feet pressed 4 mm into the ground, moving slowly: all ten points loaded and sticking."""
+    model, data = gm.model, gm.model.createData()
+    q = np.zeros(model.nq)
+    pin.framesForwardKinematics(model, data, q)
+    sole = min(data.oMf[gm.frame_id(f)].translation[2] for side in SIDES for f in CONTACT_FRAMES[side])
+    q[gm.q_index("root_z")] = -sole - 0.004
+    v = np.zeros(model.nv)
+    v[gm.q_indices(LEG_JOINTS)] = [0.02, -0.01, 0.01, -0.02, 0.01, -0.01]
+    v[gm.q_index("root_z")] = -0.01
+    return q, v
+
+
+def _generalised_contact_force(sim, q, v):
+    """J^T f of the contact at (q, v), anchors held, by RNEA with and without the external forces."""
+    sim.contact_forces(q, v, update_anchors=False)
+    model, data = sim.model, sim.model.createData()
+    zero = np.zeros(model.nv)
+    return pin.rnea(model, data, q, v, zero) - pin.rnea(model, data, q, v, zero, sim.fext)
+
+
+def test_contact_force_and_damping_against_rnea_and_finite_differences(gm):
+    sim = Simulator(gm, _NoTorques())
+    q, v = _loaded_state(gm)
+    sim.reset_anchors(q, v)
+    sim.begin_step(0.0, q, v)  # the linearly implicit step's Pinocchio terms and contact at (q, v)
+    loaded = int((sim.feet.point_state[:, :, 2] > 0).sum())
+    assert loaded == 10, loaded
+    nv = gm.model.nv
+    force = np.zeros(nv)
+    damping = np.zeros((nv, nv))
+    contact_force_and_damping(sim.placements, sim.data.J, sim.forces, sim.feet.workspace,
+                              sim._implicit.supports, v, force, damping, np.zeros(nv))
+    np.testing.assert_allclose(force, _generalised_contact_force(sim, q, v), rtol=1e-9, atol=1e-6)
+    fd = np.column_stack([
+        _central(lambda x, i=i: _generalised_contact_force(sim, q, v + x * np.eye(nv)[i]), 0.0, h=1e-7)
+        for i in range(nv)
+    ])
+    scale = np.abs(damping).max()
+    assert scale > 1e3  # c_max = 1500 N s/m per point: the contact dominates
+    np.testing.assert_allclose(damping, -fd, atol=1e-5 * scale)
+    np.testing.assert_allclose(damping, damping.T, atol=1e-9 * scale)
+    assert np.linalg.eigvalsh(damping).min() > -1e-9 * scale  # dissipative: positive semi-definite
