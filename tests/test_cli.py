@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from amputee_gait.cli import main
+from amputee_gait.cli import build_parser, main
 from amputee_gait.model import shipped_models
 
 
@@ -56,6 +56,9 @@ def test_shipped_models_include_normal():
         (["simulate", "--cycles", "two"], "--cycles"),
         (["simulate", "--dt", "-1"], "--dt"),
         (["simulate", "--dt", "0.5"], "dt_s"),
+        (["simulate", "--dt", "0.003"], "largest tested step of the linearly_implicit integrator; use dt_s <= 0.002 s"),
+        (["simulate", "--integrator", "rk4", "--dt", "0.001"], "largest tested step of the rk4 integrator"),
+        (["simulate", "--integrator", "euler"], "invalid choice"),
         (["simulate", "--model", "no_such_model"], "no_such_model"),
         (["simulate", "--reference", "no_such.csv"], "no_such.csv"),
         (["simulate", "--gains", "no_such_gains.json"], "no_such_gains.json"),
@@ -90,3 +93,19 @@ def test_bench_prints_one_json_object(capsys):
         assert figures[key] > 0
     # An RK4 step is four right-hand sides; a right-hand side includes an ABA.
     assert figures["rk4_step_us"] > 3 * figures["rhs_us"] > 3 * figures["aba_us"]
+    assert figures["integrator"] == "linearly_implicit"
+    for name, dt in (("linearly_implicit", 2e-3), ("rk4", 5e-4)):
+        entry = figures["integrators"][name]
+        assert entry["dt_s"] == dt and entry["step_us"] > 0 and entry["sim_s_per_wall_s"] > 0
+    assert figures["sim_s_per_wall_s"] == figures["integrators"]["linearly_implicit"]["sim_s_per_wall_s"]
+    pytest.importorskip("mujoco")
+    assert figures["mujoco"]["mj_step_us"] > 0 and figures["mujoco"]["contacts_at_end"] == 10
+
+
+@pytest.mark.parametrize("command", ["simulate", "compare", "reproduce"])
+def test_both_integrators_are_listed_in_the_help(command, capsys):
+    with pytest.raises(SystemExit):
+        build_parser().parse_args([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--integrator {linearly_implicit,rk4}" in text
+    assert "linearly_implicit (largest step 0.002 s)" in text and "rk4 (largest step 0.0005 s)" in text

@@ -2,6 +2,13 @@
 
 A benchmark, not a test: the machines are shared and noisy, so the figures are
 printed (best of several repeats) and never asserted.
+
+Both integrators are timed side by side under ``integrators`` (their default
+step, the cost of one step, simulated seconds per wall second of a normal walk);
+the top-level ``dt_s``, ``step_us``, ``sim_s_per_wall_s`` and ``walk_*`` keys are the
+default integrator's. When ``mujoco`` is installed (a test extra) the cost of
+``mj_step`` on the same URDF, with the ten sole points as spheres on a floor plane,
+is printed as an anchor (:mod:`~amputee_gait.mujoco_anchor`).
 """
 
 from __future__ import annotations
@@ -14,6 +21,7 @@ import pinocchio as pin
 
 from .controllers.pd_tracking import PDTrackingController
 from .io import load_gains
+from .linearly_implicit import INTEGRATORS, LINEARLY_IMPLICIT, RK4
 from .model import load_model
 from .reference import load_reference
 from .simulation import SimulationOptions, Simulator
@@ -24,43 +32,84 @@ def _best_us(func, number: int, repeat: int = 5) -> float:
     return min(timeit.repeat(func, number=number, repeat=repeat)) / number * 1e6
 
 
+def _integrator_figures(gait_model, reference, parameters, integrator: str, walk_s: float, steps: int) -> dict:
+    """One step's cost at the walk's first state, and a whole walk, at the integrator's default step."""
+    controller = PDTrackingController(gait_model, reference, parameters)
+    controller.reset(0.0)
+    simulator = Simulator(gait_model, controller, integrator=integrator)
+    q, v = initial_state(gait_model, reference, parameters.hat_pitch_target_rad)
+    dt = SimulationOptions(integrator=integrator).dt_s
+    simulator.reset_anchors(q, v)
+    simulator.step(0.0, q, v, dt)  # compile (or load) the numba kernels first
+    step_us = _best_us(lambda: simulator.step(0.1, q, v, dt), steps)
+    options = SimulationOptions(integrator=integrator, dt_s=dt, duration_s=walk_s)
+    simulate_walk(gait_model, reference, parameters, SimulationOptions(integrator=integrator, duration_s=0.05))
+    walls = []
+    for _ in range(3):  # best of three: another process's burst costs one round, not the figure
+        start = time.perf_counter()
+        result = simulate_walk(gait_model, reference, parameters, options)
+        walls.append(time.perf_counter() - start)
+    return {
+        "dt_s": dt,
+        "step_us": round(step_us, 3),
+        "sim_s_per_wall_s": round(result.duration_s / min(walls), 3),
+        "walk_status": result.status,
+        "walk_simulated_s": round(result.duration_s, 3),
+    }
+
+
 def run_benchmark(model="normal", walk_s: float = 5.0) -> dict:
-    """Time a bare ``pin.aba``, the RHS, an RK4 step and a whole walk at the default step."""
+    """Time a bare ``pin.aba``, the RK4 right-hand side, and both integrators' steps and walks."""
     gait_model = load_model(model)
     reference = load_reference()
     parameters = load_gains()
+    integrators = {name: _integrator_figures(gait_model, reference, parameters, name, walk_s, 5000)
+                   for name in INTEGRATORS}
     controller = PDTrackingController(gait_model, reference, parameters)
     controller.reset(0.0)
-    simulator = Simulator(gait_model, controller)
+    simulator = Simulator(gait_model, controller, integrator=RK4)
     q, v = initial_state(gait_model, reference, parameters.hat_pitch_target_rad)
-    dt = SimulationOptions().dt_s
     simulator.reset_anchors(q, v)
-    simulator.step(0.0, q, v, dt)  # compile (or load) the numba kernels first
+    simulator.step(0.0, q, v, integrators[RK4]["dt_s"])
     pmodel, pdata = gait_model.model, gait_model.model.createData()
     tau = np.zeros(pmodel.nv)
     n = 20000
     aba_us = _best_us(lambda: pin.aba(pmodel, pdata, q, v, tau), n)
     rhs_us = _best_us(lambda: simulator.rhs(0.1, q, v), n)
-    step_us = _best_us(lambda: simulator.step(0.1, q, v, dt), n // 4)
-    options = SimulationOptions(dt_s=dt, duration_s=walk_s)
-    simulate_walk(gait_model, reference, parameters, SimulationOptions(dt_s=dt, duration_s=0.05))
-    start = time.perf_counter()
-    result = simulate_walk(gait_model, reference, parameters, options)
-    wall = time.perf_counter() - start
-    return {
+    default = integrators[LINEARLY_IMPLICIT]
+    figures = {
+        "integrator": LINEARLY_IMPLICIT,
+        "dt_s": default["dt_s"],
+        "step_us": default["step_us"],
+        "sim_s_per_wall_s": default["sim_s_per_wall_s"],
+        "walk_status": default["walk_status"],
+        "walk_simulated_s": default["walk_simulated_s"],
         "aba_us": round(aba_us, 3),
         "rhs_us": round(rhs_us, 3),
-        "rk4_step_us": round(step_us, 3),
-        "sim_s_per_wall_s": round(result.duration_s / wall, 3),
+        "rk4_step_us": integrators[RK4]["step_us"],
         "rhs_over_aba": round(rhs_us / aba_us, 3),
-        "walk_status": result.status,
-        "walk_simulated_s": round(result.duration_s, 3),
-        "dt_s": dt,
+        "integrators": integrators,
         "pinocchio": pin.__version__,
     }
+    from .mujoco_anchor import mujoco_step_figures
+
+    mujoco = mujoco_step_figures(gait_model.path)
+    if mujoco is not None:
+        figures["mujoco"] = mujoco
+    return figures
 
 
 def format_benchmark(figures: dict) -> str:
-    """The figures as an aligned table."""
-    width = max(map(len, figures))
-    return "\n".join(f"{key:<{width}}  {value}" for key, value in figures.items())
+    """The figures as an aligned table (nested figures as ``section.key``)."""
+    flat = {}
+    for key, value in figures.items():
+        if isinstance(value, dict):
+            for name, inner in value.items():
+                if isinstance(inner, dict):
+                    flat.update({f"{key}.{name}.{k}": x for k, x in inner.items()})
+                else:
+                    flat[f"{key}.{name}"] = inner
+        else:
+            flat[key] = value
+    width = max(map(len, flat))
+    return "\n".join(f"{key:<{width}}  {value}" for key, value in flat.items())
