@@ -15,8 +15,6 @@ evenly on the sole from heel (``_0``) to toe (``_4``).
 from __future__ import annotations
 
 import numpy as np
-import yourdfpy
-from yourdfpy import urdf as U
 
 from .anthropometry import HEEL_BEHIND_ANKLE_FRAC, Subject
 
@@ -51,6 +49,8 @@ def _inertia(iyy: float) -> np.ndarray:
 
 
 def _link(name, mass, com_xyz, iyy, visual_size=None, visual_xyz=None, colour=None):
+    from yourdfpy import urdf as U  # deferred: see build_normal_robot
+
     visuals = []
     if visual_size is not None:
         visuals.append(
@@ -66,6 +66,8 @@ def _link(name, mass, com_xyz, iyy, visual_size=None, visual_xyz=None, colour=No
 
 
 def _joint(name, jtype, parent, child, xyz=(0.0, 0.0, 0.0), axis=None, limit=None):
+    from yourdfpy import urdf as U
+
     return U.Joint(
         name=name,
         type=jtype,
@@ -78,6 +80,8 @@ def _joint(name, jtype, parent, child, xyz=(0.0, 0.0, 0.0), axis=None, limit=Non
 
 
 def _revolute_limit() -> U.Limit:
+    from yourdfpy import urdf as U
+
     # Wide limits: the model has no joint-limit constraints; the URDF needs some.
     return U.Limit(effort=1000.0, velocity=100.0, lower=-np.pi, upper=np.pi)
 
@@ -92,6 +96,10 @@ def contact_frame_positions(subject: Subject) -> np.ndarray:
 
 def build_normal_robot(subject: Subject | None = None, name: str = "normal_biped") -> U.Robot:
     """Return the normal biped for ``subject`` (default 75 kg, 1.80 m) as a yourdfpy ``Robot``."""
+    # yourdfpy (with trimesh under it) takes ~0.9 s to import: only building a URDF needs it,
+    # not every command that imports SIDES from here, so it is imported where it is used.
+    from yourdfpy import urdf as U
+
     subject = subject or Subject()
     hat = subject.segment("hat")
     thigh = subject.segment("thigh")
@@ -157,4 +165,6 @@ def build_normal_robot(subject: Subject | None = None, name: str = "normal_biped
 
 def write_urdf(robot: U.Robot, path) -> None:
     """Write ``robot`` to ``path`` as URDF XML."""
+    import yourdfpy
+
     yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml_file(str(path))
