@@ -15,6 +15,7 @@ Layout (``jobs/normal.toml`` is a complete example)::
     mutation = [0.5, 1.0]    # F, or [min, max] for dithering
     recombination = 0.7
     strategy = "best1bin"
+    [optimiser.cmaes]        # instead of differential_evolution: see cmaes.py
     [optimiser.local]
     method = "Nelder-Mead"   # or "Powell"; maxfev = 0 skips the refinement
     maxfev = 250
@@ -41,6 +42,7 @@ from pathlib import Path
 
 from ..errors import ConfigError
 from . import analytic, normal, prosthesis
+from .cmaes import CmaesSettings, parse_cmaes
 from .problem import Problem
 from .toml_tables import Table
 
@@ -114,6 +116,7 @@ class Job:
         seed: seed of differential evolution.
         problem: the kind's parameterisation and cost.
         differential_evolution, local: optimiser settings.
+        cmaes: CMA-ES settings when the job uses CMA-ES instead of differential evolution.
         output_dir: the job's output folder (None if the file has none; ``--out`` then required).
         source: the job file, if it came from one.
     """
@@ -125,14 +128,17 @@ class Job:
     local: LocalRefineSettings
     output_dir: Path | None = None
     source: Path | None = None
+    cmaes: CmaesSettings | None = None
 
     def to_dict(self) -> dict:
         """The job as parsed, defaults filled in (what ``result.json`` records)."""
+        search = ({"cmaes": asdict(self.cmaes)} if self.cmaes is not None
+                  else {"differential_evolution": asdict(self.differential_evolution)})
         return {
             "kind": self.kind,
             "seed": self.seed,
             **self.problem.to_dict(),
-            "optimiser": {"differential_evolution": asdict(self.differential_evolution), "local": asdict(self.local)},
+            "optimiser": {**search, "local": asdict(self.local)},
             "output": {"folder": str(self.output_dir) if self.output_dir else None},
         }
 
@@ -149,11 +155,15 @@ class Job:
 
     @property
     def population_size(self) -> int:
+        if self.cmaes is not None:
+            return self.cmaes.population_size(len(self.problem.free))
         return max(5, self.differential_evolution.popsize * len(self.problem.free))
 
     @property
     def evaluation_budget(self) -> int:
         """Most evaluations the job can take (DE may stop earlier on ``tol``)."""
+        if self.cmaes is not None:
+            return self.population_size * self.cmaes.maxiter + self.local.maxfev
         return self.population_size * (self.differential_evolution.maxiter + 1) + self.local.maxfev
 
 
@@ -188,6 +198,9 @@ def parse_job(document: dict, source: str, base_dir: Path, source_path: Path | N
     kind = root.string("kind", choices=tuple(PROBLEM_KINDS))
     seed = root.integer("seed", minimum=0)
     optimiser = root.table("optimiser")
+    if optimiser.has("cmaes") and optimiser.has("differential_evolution"):
+        raise ConfigError(f"{source}: optimiser: give differential_evolution or cmaes, not both")
+    cmaes = parse_cmaes(optimiser.table("cmaes")) if optimiser.has("cmaes") else None
     de = _parse_de(optimiser.table("differential_evolution"))
     local = _parse_local(optimiser.table("local"))
     optimiser.finish()
@@ -196,10 +209,12 @@ def parse_job(document: dict, source: str, base_dir: Path, source_path: Path | N
     output.finish()
     problem = PROBLEM_KINDS[kind](root, base_dir)
     root.finish()
-    _check_x0(de, problem, source)
+    _check_x0(de.x0, "differential_evolution", problem, source)
+    if cmaes is not None:
+        _check_x0(cmaes.x0, "cmaes", problem, source)
     return Job(
         kind=kind, seed=seed, problem=problem, differential_evolution=de, local=local,
-        output_dir=(base_dir / folder).resolve() if folder else None, source=source_path,
+        output_dir=(base_dir / folder).resolve() if folder else None, source=source_path, cmaes=cmaes,
     )
 
 
@@ -234,20 +249,20 @@ def _parse_x0(table: Table) -> tuple[tuple[str, float], ...]:
     return tuple((name, table.number(name)) for name in table.names())
 
 
-def _check_x0(de: DifferentialEvolutionSettings, problem: Problem, source: str) -> None:
+def _check_x0(x0, optimiser: str, problem: Problem, source: str) -> None:
     """x0 must give every free parameter, and only those, a value within its bounds."""
-    if de.x0 is None:
+    if x0 is None:
         return
-    given = dict(de.x0)
+    given = dict(x0)
     names = [p.name for p in problem.free]
     extra = sorted(set(given) - set(names))
     missing = [n for n in names if n not in given]
     if extra or missing:
-        raise ConfigError(f"{source}: optimiser.differential_evolution.x0: must give exactly the free parameters"
+        raise ConfigError(f"{source}: optimiser.{optimiser}.x0: must give exactly the free parameters"
                           f" (unknown: {extra or 'none'}; missing: {missing or 'none'})")
     for p in problem.free:
         if not p.low <= given[p.name] <= p.high:
-            raise ConfigError(f"{source}: optimiser.differential_evolution.x0.{p.name} = {given[p.name]} is outside"
+            raise ConfigError(f"{source}: optimiser.{optimiser}.x0.{p.name} = {given[p.name]} is outside"
                               f" its bounds [{p.low}, {p.high}]")
 
 

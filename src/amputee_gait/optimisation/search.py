@@ -1,4 +1,4 @@
-"""Run a job: differential evolution, then a local derivative-free refinement, then the result files.
+"""Run a job: differential evolution (or CMA-ES), then a local derivative-free refinement, then the result files.
 
 Both stages are SciPy's (``differential_evolution`` seeded with the job's seed,
 then ``minimize`` with Nelder-Mead or Powell from the DE best) and both are
@@ -24,6 +24,7 @@ from scipy.optimize import differential_evolution, minimize
 
 from ..errors import ConfigError
 from ..io import write_json
+from .cmaes import run_cmaes
 from .evaluation_log import EvaluationLog
 from .evaluator import CachedEvaluator, Progress
 from .jobs import Job
@@ -66,12 +67,18 @@ def run_job(
         if folder.resumed:
             logger.info("resuming: %d finished evaluations in %s are reused", log.n_replayed, folder.log_path)
         evaluator = CachedEvaluator(problem, evaluation_map, log, progress)
+        de = cmaes = None
         try:
-            de = _differential_evolution(job, evaluator, progress, history, started)
-            local = _local_refinement(job, evaluator, de.x, progress, history)
+            if job.cmaes is not None:
+                global_cost, global_x, cmaes = run_cmaes(job.cmaes, job.seed, problem.free, evaluator, progress,
+                                                         history, started)
+            else:
+                de = _differential_evolution(job, evaluator, progress, history, started)
+                global_cost, global_x = float(de.fun), np.asarray(de.x, dtype=float)
+            local = _local_refinement(job, evaluator, global_x, progress, history)
         finally:
             progress.close()
-        candidates = [(float(de.fun), np.asarray(de.x, dtype=float))]
+        candidates = [(global_cost, global_x)]
         if local is not None:
             candidates.append(local)
         best_cost, best_x = min(candidates, key=lambda c: c[0])
@@ -83,8 +90,9 @@ def run_job(
 
     names = [p.name for p in problem.free]
     best_params = dict(zip(names, best_x.tolist()))
+    search = "cma CMAEvolutionStrategy" if cmaes is not None else "scipy differential_evolution"
     provenance = {
-        "method": f"amputee-gait optimise {job.kind}: scipy differential_evolution, then minimize({job.local.method})",
+        "method": f"amputee-gait optimise {job.kind}: {search}, then minimize({job.local.method})",
         "job_file": str(job.source) if job.source else None,
         "job_sha256": job.sha256,
         "seed": job.seed,
@@ -105,11 +113,12 @@ def run_job(
         "evaluations_replayed": n_replayed,
         "wall_time_s": time.perf_counter() - started,
         "compute_time_s": compute_time_s,
-        "differential_evolution": {
+        "differential_evolution": None if de is None else {
             "best_cost": float(de.fun), "nfev": int(de.nfev), "generations": int(de.nit), "message": de.message,
         },
+        **({"cmaes": cmaes} if cmaes is not None else {}),
         "local_refinement": None if local is None else {
-            "method": job.local.method, "best_cost": local[0], "improvement": float(de.fun) - local[0],
+            "method": job.local.method, "best_cost": local[0], "improvement": global_cost - local[0],
         },
         "history": history,
         "seed": job.seed,
