@@ -108,4 +108,4 @@ def test_both_integrators_are_listed_in_the_help(command, capsys):
         build_parser().parse_args([command, "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "--integrator {linearly_implicit,rk4}" in text
-    assert "linearly_implicit (largest step 0.002 s)" in text and "rk4 (largest step 0.0005 s)" in text
+    assert "largest step 0.002 s" in text and "largest step 0.0005 s" in text

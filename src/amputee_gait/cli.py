@@ -20,13 +20,16 @@ from .visualisation.commands import add_plot_parser, add_replay_parser
 
 
 INTEGRATOR_HELP = (
-    "integrator: " + ", ".join(f"{name} (largest step {LARGEST_TESTED_STEP_S[name]} s)" for name in INTEGRATORS)
-    + f"; default {LINEARLY_IMPLICIT}, implicit in the damping; rk4 is the paper's method and the tests' reference"
+    f"{LINEARLY_IMPLICIT} (implicit in the damping, largest step {LARGEST_TESTED_STEP_S[LINEARLY_IMPLICIT]} s)"
+    f" or rk4 (the paper's method and the tests' reference, largest step {LARGEST_TESTED_STEP_S['rk4']} s)"
 )
 
 
-def _add_integrator(p) -> None:
-    p.add_argument("--integrator", choices=INTEGRATORS, default=LINEARLY_IMPLICIT, help=INTEGRATOR_HELP)
+def _add_integrator(p, per_walk: bool = False) -> None:
+    default = (f"{LINEARLY_IMPLICIT} for the normal walk, rk4 for the prosthesis walks (on which the linearly"
+               " implicit step is not accurate enough)") if per_walk else LINEARLY_IMPLICIT
+    p.add_argument("--integrator", choices=INTEGRATORS, default=None if per_walk else LINEARLY_IMPLICIT,
+                   help=f"{INTEGRATOR_HELP}; default: {default}")
 
 
 def _add_simulate(sub) -> None:
@@ -64,7 +67,7 @@ def _add_compare(sub) -> None:
                    help="normal-walk gains, also driving the intact joints (default: the shipped gains)")
     p.add_argument("--intact", choices=("pd", "replay"), default="pd",
                    help="drive the intact joints by the normal PD law (default) or replay its torques")
-    _add_integrator(p)
+    _add_integrator(p, per_walk=True)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=_run_compare)
 
@@ -76,7 +79,7 @@ def _add_reproduce(sub) -> None:
     p.add_argument("--from-scratch", action="store_true",
                    help="rerun the four optimisation jobs first (long; run again to resume)")
     p.add_argument("--workers", type=positive_int, default=2, help="processes for --from-scratch (default 2)")
-    _add_integrator(p)
+    _add_integrator(p, per_walk=True)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(handler=_run_reproduce)
 

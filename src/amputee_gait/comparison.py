@@ -20,6 +20,7 @@ from .prosthesis_walk import (
     PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
     PAPER_KNEE_MEAN_ABS_DIFF_DEG,
     SHIPPED_PROSTHESES,
+    DEFAULT_INTEGRATOR as PROSTHESIS_INTEGRATOR,
     load_prosthesis_parameters,
     simulate_prosthesis,
 )
@@ -54,7 +55,7 @@ def run_comparison(
     intact: str = "pd",
     show_progress: bool = True,
     normal_gains: Path | None = None,
-    integrator: str = LINEARLY_IMPLICIT,
+    integrator: str | None = None,
 ) -> dict:
     """Simulate normal + every (model, prosthesis) pair; write ``comparison.json``; return it.
 
@@ -65,7 +66,9 @@ def run_comparison(
         intact: how the intact joints are driven (``pd`` or ``replay``).
         normal_gains: the normal walk's gains file, also driving the amputees'
             intact joints (default: the shipped gains).
-        integrator: the integrator of every walk, at its largest tested step.
+        integrator: the integrator of every walk, at its largest tested step (default: the linearly
+            implicit step for the normal walk, RK4 for the prosthesis walks: see
+            :data:`~amputee_gait.prosthesis_walk.DEFAULT_INTEGRATOR`).
     """
     out_dir = Path(out_dir)
     reference = load_reference()
@@ -78,7 +81,7 @@ def run_comparison(
     normal = load_gains(normal_gains)
     runs = 1 + len(loaded_models) * len(params)
     with progress_bar(runs, show_progress, "walks", unit="walks") as tick:
-        options = walk_options(cycles, normal.cycle_s or reference.cycle_s, integrator=integrator)
+        options = walk_options(cycles, normal.cycle_s or reference.cycle_s, integrator=integrator or LINEARLY_IMPLICIT)
         result = simulate_walk(normal_model, reference, normal, options)
         metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
@@ -94,7 +97,8 @@ def run_comparison(
                 if label in entries:
                     label = f"{label}:{Path(path).stem}"
                 walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles,
-                                           normal_gains=normal_gains, intact=intact, integrator=integrator)
+                                           normal_gains=normal_gains, intact=intact,
+                                           integrator=integrator or PROSTHESIS_INTEGRATOR)
                 entry = {
                     "knee": prosthesis.knee,
                     "model": str(gait_model.path),

@@ -18,7 +18,7 @@ from .controllers.pd_tracking import PDTrackingParameters
 from .controllers.prosthesis import ProsthesisParameters
 from .errors import ConfigError
 from .io import DATA_DIR, load_gains, read_json
-from .linearly_implicit import LINEARLY_IMPLICIT
+from .linearly_implicit import LINEARLY_IMPLICIT, RK4
 from .metrics import GaitMetrics, compute_metrics
 from .model import GaitModel, load_model
 from .reference import GaitReference
@@ -30,6 +30,10 @@ PAPER_KNEE_MEAN_ABS_DIFF_DEG = {"hydraulic": 5.9, "elastic": 11.6, "friction": 1
 PAPER_ANKLE_MEAN_ABS_DIFF_DEG = 11.0
 # The replayed torques come from this many cycles of the normal walk.
 PROFILE_CYCLES = 6
+# The amputee walk's integrator unless one is asked for: the linearly implicit step meets
+# its accuracy criterion (0.25 deg from converged RK4) on the normal walk but at no tested
+# step on the prosthesis walks (tests/test_integrator_accuracy.py: 1-19 deg at 5e-4..2e-3 s).
+DEFAULT_INTEGRATOR = RK4
 
 
 @dataclass
@@ -81,7 +85,7 @@ def simulate_prosthesis(
     intact: str = "pd",
     dt_s: float | None = None,
     progress=None,
-    integrator: str = LINEARLY_IMPLICIT,
+    integrator: str = DEFAULT_INTEGRATOR,
 ) -> ProsthesisWalk:
     """Simulate ``cycles`` gait cycles of the amputee walk and measure it."""
     gains_path = Path(normal_gains) if normal_gains is not None else DATA_DIR / "default_gains.json"

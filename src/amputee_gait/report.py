@@ -19,7 +19,6 @@ from . import __version__
 from .comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
 from .errors import ConfigError
 from .io import DATA_DIR, atomic_write_bytes
-from .linearly_implicit import LINEARLY_IMPLICIT
 from .prosthesis_walk import SHIPPED_PROSTHESES
 
 # A wheel carries the top-level jobs/ inside the package; a source checkout reads it where it is.
@@ -84,11 +83,12 @@ td:not(:first-child) { text-align: right; } img { max-width: 100%; display: bloc
 
 def reproduce(
     out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True,
-    integrator: str = LINEARLY_IMPLICIT,
+    integrator: str | None = None,
 ) -> dict:
     """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison.
 
-    ``integrator`` integrates the study's walks; the jobs of ``from_scratch`` use their own ``[simulation]``.
+    ``integrator`` integrates the study's walks (default: each walk's, see
+    :func:`~amputee_gait.comparison.run_comparison`); the jobs of ``from_scratch`` use their own ``[simulation]``.
     """
     from .reference import load_reference
     from .visualisation.figures import (

@@ -1,7 +1,7 @@
 """The integrator and step of a job's ``[simulation]`` section, shared by every job kind.
 
     [simulation]
-    integrator = "linearly_implicit"   # or "rk4" (default: linearly_implicit)
+    integrator = "linearly_implicit"   # or "rk4" (default: the job kind's)
     dt_s = 2e-3                        # default: the integrator's largest tested step
 
 A step larger than the chosen integrator's largest tested step is refused,
@@ -10,13 +10,13 @@ naming that step, before any walk is run.
 
 from __future__ import annotations
 
-from ..linearly_implicit import INTEGRATORS, LARGEST_TESTED_STEP_S, LINEARLY_IMPLICIT
+from ..linearly_implicit import INTEGRATORS, LARGEST_TESTED_STEP_S
 from .toml_tables import Table
 
 
-def parse_integration(simulation: Table) -> tuple[str, float]:
+def parse_integration(simulation: Table, default_integrator: str) -> tuple[str, float]:
     """(integrator, dt_s in s) from a ``[simulation]`` table."""
-    integrator = simulation.string("integrator", LINEARLY_IMPLICIT, choices=INTEGRATORS)
+    integrator = simulation.string("integrator", default_integrator, choices=INTEGRATORS)
     largest = LARGEST_TESTED_STEP_S[integrator]
     dt_s = simulation.number("dt_s", largest, positive=True)
     if dt_s > largest:

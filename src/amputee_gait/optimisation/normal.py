@@ -124,6 +124,6 @@ def parse_problem(root: Table, base_dir: Path) -> NormalGaitProblem:
     weights = parse_walk_cost(root.table("cost"))
     simulation = root.table("simulation")
     cycles = simulation.integer("cycles", NormalGaitProblem.cycles, minimum=2)
-    integrator, dt_s = parse_integration(simulation)
+    integrator, dt_s = parse_integration(simulation, LINEARLY_IMPLICIT)
     simulation.finish()
     return NormalGaitProblem(model, reference, parameterisation, weights, cycles, dt_s, integrator)

@@ -17,8 +17,8 @@ Job sections::
     fall_penalty_deg = 100.0
     [simulation]
     cycles = 6
-    integrator = "linearly_implicit"   # or "rk4"; see integration_settings.py
-    dt_s = 2e-3                        # default: the integrator's largest tested step
+    integrator = "rk4"                 # default (prosthesis_walk.DEFAULT_INTEGRATOR); see integration_settings.py
+    dt_s = 5e-4                        # default: the integrator's largest tested step
 
 The cost is the paper's metric: the mean absolute difference of the prosthetic
 knee flexion and ankle angle from the normal reference over the gait cycle (the
@@ -42,10 +42,10 @@ from ..controllers.knee import KNEE_KINDS
 from ..controllers.prosthesis import ProsthesisParameters
 from ..errors import AmputeeGaitError, ConfigError
 from ..io import DEFAULT_GAINS, load_gains, write_json
-from ..linearly_implicit import LARGEST_TESTED_STEP_S, LINEARLY_IMPLICIT
+from ..linearly_implicit import LARGEST_TESTED_STEP_S
 from ..model import GaitModel, shipped_models
 from ..prosthesis_urdf import load_prosthetic_model
-from ..prosthesis_walk import simulate_prosthesis
+from ..prosthesis_walk import DEFAULT_INTEGRATOR, simulate_prosthesis
 from ..reference import SHIPPED as SHIPPED_REFERENCES
 from ..reference import GaitReference, load_reference
 from .integration_settings import parse_integration
@@ -105,8 +105,8 @@ class ProsthesisDesignProblem:
     free: tuple[FreeParameter, ...]
     weights: ProsthesisCostWeights
     cycles: int = 6
-    dt_s: float = LARGEST_TESTED_STEP_S[LINEARLY_IMPLICIT]
-    integrator: str = LINEARLY_IMPLICIT
+    dt_s: float = LARGEST_TESTED_STEP_S[DEFAULT_INTEGRATOR]
+    integrator: str = DEFAULT_INTEGRATOR
 
     @property
     def normal_gains_path(self) -> Path:
@@ -227,7 +227,7 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         raise ConfigError(f"{root.source}: cost: knee_weight and ankle_weight are both 0")
     simulation = root.table("simulation")
     cycles = simulation.integer("cycles", ProsthesisDesignProblem.cycles, minimum=2)
-    integrator, dt_s = parse_integration(simulation)
+    integrator, dt_s = parse_integration(simulation, DEFAULT_INTEGRATOR)
     simulation.finish()
     return ProsthesisDesignProblem(model, reference, normal_gains, intact, tuple(fixed.items()), free, weights,
                                    cycles, dt_s, integrator)
