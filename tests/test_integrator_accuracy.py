@@ -2,9 +2,9 @@
 
 * The accuracy criterion of its default step (2e-3 s): over the whole 10-cycle normal
   walk its leg joint angles stay within 0.25 deg of RK4 at 1.25e-4 s, with the same
-  outcome and the same number of strides. On the shipped prosthesis walks (designed
-  with RK4 at 5e-4 s) the angles do not meet 0.25 deg and the friction knee's strides
-  differ: strict xfails, the measured figures in their reasons.
+  outcome and the same number of strides. On the prosthesis walks it meets the
+  criterion at no tested step (a strict xfail, the measured figures in its reason),
+  so they default to RK4, whose 5e-4 s step meets it there.
 * Convergence under step halving: first order for the linearly implicit step on the
   walk and in free flight, fourth order for RK4 in free flight (measured orders asserted).
 * Bad input: a step beyond an integrator's largest tested step is refused naming it;
@@ -28,6 +28,7 @@ from amputee_gait.linearly_implicit import LARGEST_TESTED_STEP_S, LINEARLY_IMPLI
 from amputee_gait.metrics import compute_metrics
 from amputee_gait.model import LEG_JOINTS, load_model
 from amputee_gait.prosthesis_urdf import load_prosthetic_model
+from amputee_gait.prosthesis_walk import DEFAULT_INTEGRATOR as PROSTHESIS_INTEGRATOR
 from amputee_gait.prosthesis_walk import SHIPPED_PROSTHESES, shipped_prosthesis, simulate_prosthesis
 from amputee_gait.reference import load_reference
 from amputee_gait.simulation import SimulationOptions, Simulator
@@ -94,25 +95,30 @@ def test_linearly_implicit_walk_converges_to_rk4_at_first_order():
     assert all(0.7 < p < 1.5 for p in orders), (errors, orders)
 
 
-@pytest.mark.parametrize("kind", [
-    "elastic", "hydraulic",
-    pytest.param("friction", marks=pytest.mark.xfail(strict=True, reason=(
-        "not met: at 2e-3 s the friction knee's walk completes its 10 cycles but the left foot takes 7 strides "
-        "where RK4's takes 11"))),
-])
-def test_prosthesis_walk_at_the_default_step_has_rk4s_outcome_and_strides(kind):
-    _same_walk(_prosthesis_walk(kind, RK4, REFERENCE_DT), _prosthesis_walk(kind, LINEARLY_IMPLICIT, DEFAULT_DT))
+def test_prosthesis_walks_default_to_rk4():
+    assert PROSTHESIS_INTEGRATOR == RK4
+
+
+@pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
+def test_prosthesis_walk_at_its_default_step_is_within_a_quarter_degree_of_rk4_converged(kind):
+    reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)
+    default = _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, SimulationOptions(integrator=PROSTHESIS_INTEGRATOR).dt_s)
+    _same_walk(reference, default)
+    assert _max_leg_difference_deg(reference[0], default[0]) < 0.25
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "not met: at 2e-3 s the shipped prosthesis walks differ from RK4 at 1.25e-4 s by up to 19.5 deg (hydraulic: "
-    "the heel-strike GRF peaks just under the 50 N stance threshold, so the stance damping is not switched on), "
-    "4.9 deg (elastic: a first-order error that builds up while the passive knee's foot scuffs in swing and is not "
-    "corrected by any tracking) and 63 deg (friction); at 5e-4 s still 0.8 and 1.3 deg (hydraulic, elastic)"))
+    "not met, hence RK4 is the prosthesis walks' default: at 2e-3 s the linearly implicit walks of the previously "
+    "shipped designs differed from RK4 at 1.25e-4 s by 19.5 deg (hydraulic: the heel-strike GRF peaked just under "
+    "the 50 N stance threshold, so the stance damping did not switch on), 4.9 deg (elastic: a first-order error "
+    "building up while the passive knee's foot scuffs in swing, corrected by no tracking) and 63 deg (friction: "
+    "7 left strides for RK4's 11); at 5e-4 s still 0.8 and 1.3 deg (hydraulic, elastic)"))
 @pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
-def test_prosthesis_walk_at_the_default_step_is_within_a_quarter_degree_of_rk4(kind):
-    reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)[0]
-    assert _max_leg_difference_deg(reference, _prosthesis_walk(kind, LINEARLY_IMPLICIT, DEFAULT_DT)[0]) < 0.25
+def test_linearly_implicit_prosthesis_walk_is_within_a_quarter_degree_of_rk4(kind):
+    reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)
+    implicit = _prosthesis_walk(kind, LINEARLY_IMPLICIT, DEFAULT_DT)
+    _same_walk(reference, implicit)
+    assert _max_leg_difference_deg(reference[0], implicit[0]) < 0.25
 
 
 # ---------------------------------------------------------------- free flight: the orders of both methods
