@@ -24,7 +24,7 @@ LAYERS = (
     ("control",),  # PD tracking, knee mechanisms, prosthesis and amputee controllers
     ("walking",),  # the walks and their comparison
     ("optimisation", "visualisation"),  # jobs over walks; replays and figures of walks
-    ("report", "bench", "cli"),  # the study, the benchmark, the command line
+    ("report", "bench", "mujoco_anchor", "cli"),  # the study, the benchmark (MuJoCo as its anchor), the command line
 )
 
 

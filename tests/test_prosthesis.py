@@ -162,7 +162,7 @@ def test_the_spring_alone_conserves_energy_in_free_flight(prosthetic, geometry):
     gm, side = prosthetic
     k = 20000.0
     controller = _SpringOnly(gm, side, k)
-    sim = Simulator(gm, controller)
+    sim = Simulator(gm, controller, integrator="rk4")
     q = np.zeros(gm.model.nq)
     q[gm.q_index("root_z")] = 5.0  # far above the ground: no contact
     q[gm.q_index(f"{side}_knee")] = 0.6
@@ -211,7 +211,7 @@ def amputee_walks(prosthetic):
         params = ProsthesisParameters(knee=knee, knee_stance=stance, knee_swing=swing)
         controller = AmputeeController(gm, reference, normal, params, side=side)
         result = simulate_with_controller(gm, reference, controller, normal.hat_pitch_target_rad,
-                                          SimulationOptions(duration_s=3.0))
+                                          SimulationOptions(integrator="rk4", duration_s=3.0))
         walks[knee] = (result, params)
     return walks
 

@@ -13,12 +13,25 @@ from pathlib import Path
 
 from . import __version__
 from .argtypes import positive_float, positive_int
+from .dynamics.integrators import INTEGRATORS, LARGEST_TESTED_STEP_S, LINEARLY_IMPLICIT
 from .errors import AmputeeGaitError, ConfigError
 from .interop.commands import add_export_option, add_export_parser, check_export_formats, export_walks
 from .model.commands import add_model_parser
 from .optimisation.commands import add_optimise_parser
 from .output_paths import check_output_folder
 from .visualisation.commands import add_plot_parser, add_replay_parser
+
+INTEGRATOR_HELP = (
+    f"{LINEARLY_IMPLICIT} (implicit in the damping, largest step {LARGEST_TESTED_STEP_S[LINEARLY_IMPLICIT]} s)"
+    f" or rk4 (the paper's method and the tests' reference, largest step {LARGEST_TESTED_STEP_S['rk4']} s)"
+)
+
+
+def _add_integrator(p, per_walk: bool = False) -> None:
+    default = (f"{LINEARLY_IMPLICIT} for the normal walk, rk4 for the prosthesis walks (on which the linearly"
+               " implicit step is not accurate enough)") if per_walk else LINEARLY_IMPLICIT
+    p.add_argument("--integrator", choices=INTEGRATORS, default=None if per_walk else LINEARLY_IMPLICIT,
+                   help=f"{INTEGRATOR_HELP}; default: {default}")
 
 
 def _add_simulate(sub) -> None:
@@ -33,7 +46,9 @@ def _add_simulate(sub) -> None:
                    help="for a .mot/.sto/.c3d reference: the mapping of its columns to our joints, a file or a "
                    "shipped name (opensim_gait2392, opensim_rajagopal, plug_in_gait, amputee_gait)")
     p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles to simulate (default 10)")
-    p.add_argument("--dt", type=positive_float, default=None, help="RK4 step in s (default: the converged step)")
+    p.add_argument("--dt", type=positive_float, default=None,
+                   help="integration step in s (default: the integrator's largest tested step)")
+    _add_integrator(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_export_option(p)
     p.set_defaults(handler=_run_simulate)
@@ -59,6 +74,7 @@ def _add_compare(sub) -> None:
                    help="normal-walk gains, also driving the intact joints (default: the shipped gains)")
     p.add_argument("--intact", choices=("pd", "replay"), default="pd",
                    help="drive the intact joints by the normal PD law (default) or replay its torques")
+    _add_integrator(p, per_walk=True)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_export_option(p)
     p.set_defaults(handler=_run_compare)
@@ -71,6 +87,7 @@ def _add_reproduce(sub) -> None:
     p.add_argument("--from-scratch", action="store_true",
                    help="rerun the optimisation jobs first (long; run again to resume)")
     p.add_argument("--workers", type=positive_int, default=2, help="processes for --from-scratch (default 2)")
+    _add_integrator(p, per_walk=True)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(handler=_run_reproduce)
 
@@ -102,6 +119,7 @@ def _run_simulate(args) -> int:
     summary = run_normal_walk(
         out_dir=args.out, model=args.model, gains=args.gains, reference=args.reference,
         cycles=args.cycles, dt_s=args.dt, show_progress=not args.quiet, reference_map=args.reference_map,
+        integrator=args.integrator,
     )
     print(format_summary(summary))
     print(f"wrote {args.out / 'trajectory.npz'} and {args.out / 'summary.json'}")
@@ -116,7 +134,7 @@ def _run_reproduce(args) -> int:
 
     check_output_folder(args.out)
     comparison = reproduce(args.out, cycles=args.cycles, from_scratch=args.from_scratch, workers=args.workers,
-                           show_progress=not args.quiet)
+                           show_progress=not args.quiet, integrator=args.integrator)
     print(format_comparison(comparison))
     print(f"wrote {args.out / 'report.html'} (open it in a browser) and {args.out / 'comparison.json'}")
     return 0
@@ -128,7 +146,8 @@ def _run_compare(args) -> int:
     check_output_folder(args.out)
     check_export_formats(args.export)
     comparison = run_comparison(args.out, models=args.model, prostheses=args.prosthesis, cycles=args.cycles,
-                                intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains)
+                                intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains,
+                                integrator=args.integrator)
     print(format_comparison(comparison))
     print(f"wrote {args.out / 'comparison.json'}")
     walks = [args.out / "normal"] + [walk_folder(args.out, label) for label in comparison["prostheses"]]

@@ -88,9 +88,14 @@ td:not(:first-child) { text-align: right; } img { max-width: 100%; display: bloc
 
 
 def reproduce(
-    out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True
+    out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True,
+    integrator: str | None = None,
 ) -> dict:
-    """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison."""
+    """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison.
+
+    ``integrator`` integrates the study's walks (default: each walk's, see
+    :func:`~amputee_gait.walking.comparison.run_comparison`); the jobs of ``from_scratch`` use their own ``[simulation]``.
+    """
     from .gait.reference import load_reference
     from .visualisation.figures import (
         convergence_figure,
@@ -113,7 +118,7 @@ def reproduce(
         if missing:
             raise ConfigError(f"the optimisations did not write {', '.join(map(str, missing))}")
     comparison = run_comparison(out_dir, prostheses=prostheses, cycles=cycles, show_progress=show_progress,
-                                normal_gains=gains)
+                                normal_gains=gains, integrator=integrator)
     reference = load_reference(comparison["reference"])
     figures_dir = out_dir / "figures"
     normal = load_run(out_dir / "normal", label="normal")

@@ -192,6 +192,31 @@ def pd_torques(t, q, v, coeffs, params, out):
             out[idx[_N_KINDS * side]] += params[_P.load + side] * (hat - hip_sum)
 
 
+@numba.njit(cache=True)
+def pd_damping(params, damping):
+    """Add eq. 4's damping, -d tau / d v (N*m*s/rad), to the (nv, nv) matrix ``damping``.
+
+    Each joint's C_i on its diagonal; the HAT's C on root_pitch in residual mode.
+    In stance_hip mode the hips carry ``share * (hat - hip_sum)`` as well, which
+    couples them to each other and to root_pitch (not symmetric).
+    """
+    n = _HAT + 1
+    idx = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        idx[k] = int(params[_P.idx + k])
+    for k in range(_HAT):
+        damping[idx[k], idx[k]] += params[_P.c + k]
+    if params[_P.mode] == 0.0:
+        damping[idx[_HAT], idx[_HAT]] += params[_P.c + _HAT]
+        return
+    for side in range(_N_SIDES):
+        share = params[_P.load + side]
+        hip = idx[_N_KINDS * side]
+        damping[hip, idx[_HAT]] += share * params[_P.c + _HAT]
+        for other in range(_N_SIDES):
+            damping[hip, idx[_N_KINDS * other]] -= share * params[_P.c + _N_KINDS * other]
+
+
 class PDTrackingController:
     """The :class:`~amputee_gait.dynamics.simulation.Controller` of the normal walk (eq. 4)."""
 
@@ -249,3 +274,7 @@ class PDTrackingController:
 
     def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
         pd_torques(t, q, v, self._coeffs, self._p, out)
+
+    def damping(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+        """Add -d tau / d v of :meth:`torques` to ``out`` (nv, nv), N*m*s/rad."""
+        pd_damping(self._p, out)

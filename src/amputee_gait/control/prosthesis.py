@@ -180,3 +180,9 @@ class ProsthesisController:
         return (self.mechanism.damping(theta, theta_dot, g, self.schedule.k)
                 + extension_stop_damping(theta, theta_dot, pp.stop_rad, pp.stop_stiffness_nm_per_rad,
                                          pp.stop_damping_nm_s_per_rad))
+
+    def add_damping(self, q: np.ndarray, v: np.ndarray, damping: np.ndarray) -> None:
+        """Add -d tau / d v of the knee (mechanism and stop) and the ankle to ``damping`` (nv, nv), N*m*s/rad."""
+        damping[self._knee, self._knee] -= self.knee_damping(q, v)
+        ankle = int(self._p[LEG.ankle_q])
+        damping[ankle, ankle] += self._p[LEG.ankle_c]

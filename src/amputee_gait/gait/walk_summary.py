@@ -1,6 +1,7 @@
 """A walk's summary: the one set of figures every summary.json, comparison.json entry and evaluation log carries.
 
 The fields are the README's: ``fell``, ``status``, ``reason``, ``duration_s``,
+``integrator`` and ``dt_s`` (how it was integrated),
 then every :class:`~.metrics.GaitMetrics` figure (``cycles_completed``,
 ``analysed_strides``, ``rms_error_deg`` and ``mean_abs_error_deg`` per joint,
 ``mean_speed_m_s``, ``stride_time_s``, ``residual_hat_rms_nm``,
@@ -28,5 +29,7 @@ def walk_summary(result: SimulationResult, metrics: GaitMetrics) -> dict:
         "status": result.status,
         "reason": result.reason,
         "duration_s": result.duration_s,
+        "integrator": result.integrator,
+        "dt_s": result.dt_s,
         **{f.name: getattr(metrics, f.name) for f in fields(metrics) if f.name not in _NOT_SUMMARISED},
     }

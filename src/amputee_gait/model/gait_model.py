@@ -17,9 +17,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..conventions import CONTACT_FRAMES, N_CONTACTS, SIDES
+from ..conventions import CONTACT_FRAMES, JOINT_AXES, N_CONTACTS, SIDES
 from ..errors import ModelError
-from .normal_urdf import JOINT_AXES
 
 # A wheel carries the top-level urdf/ inside the package; a source checkout
 # (editable install) reads it where it is.

@@ -21,11 +21,10 @@ import yourdfpy
 from lxml import etree
 from yourdfpy import urdf as U
 
-from ..conventions import N_CONTACTS, SIDES
+from ..conventions import JOINT_AXES, N_CONTACTS, SIDES
 from ..io import atomic_write_bytes
 from .anthropometry import HEEL_BEHIND_ANKLE_FRAC, Subject
 
-JOINT_AXES = {"hip": (0.0, -1.0, 0.0), "knee": (0.0, 1.0, 0.0), "ankle": (0.0, -1.0, 0.0)}
 # Small enough not to matter (1e-6 of the body mass), large enough that MuJoCo
 # accepts the intermediate root bodies as moving bodies.
 TINY_MASS_KG = 1e-4
@@ -54,6 +53,8 @@ def _inertia(iyy: float) -> np.ndarray:
 
 
 def _link(name, mass, com_xyz, iyy, visual_size=None, visual_xyz=None, colour=None):
+    from yourdfpy import urdf as U  # deferred: see build_normal_robot
+
     visuals = []
     if visual_size is not None:
         visuals.append(
@@ -69,6 +70,8 @@ def _link(name, mass, com_xyz, iyy, visual_size=None, visual_xyz=None, colour=No
 
 
 def _joint(name, jtype, parent, child, xyz=(0.0, 0.0, 0.0), axis=None, limit=None):
+    from yourdfpy import urdf as U
+
     return U.Joint(
         name=name,
         type=jtype,
@@ -81,6 +84,8 @@ def _joint(name, jtype, parent, child, xyz=(0.0, 0.0, 0.0), axis=None, limit=Non
 
 
 def _revolute_limit() -> U.Limit:
+    from yourdfpy import urdf as U
+
     # Wide limits: the model has no joint-limit constraints; the URDF needs some.
     return U.Limit(effort=1000.0, velocity=100.0, lower=-np.pi, upper=np.pi)
 
@@ -95,6 +100,10 @@ def contact_frame_positions(subject: Subject) -> np.ndarray:
 
 def build_normal_robot(subject: Subject | None = None, name: str = "normal_biped") -> U.Robot:
     """Return the normal biped for ``subject`` (default 75 kg, 1.80 m) as a yourdfpy ``Robot``."""
+    # yourdfpy (with trimesh under it) takes ~0.9 s to import: only building a URDF needs it,
+    # not every command that imports SIDES from here, so it is imported where it is used.
+    from yourdfpy import urdf as U
+
     subject = subject or Subject()
     hat = subject.segment("hat")
     thigh = subject.segment("thigh")

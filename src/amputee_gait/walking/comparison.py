@@ -13,6 +13,7 @@ from pathlib import Path
 from .. import __version__
 from ..control.gains_file import DEFAULT_GAINS, load_gains_file
 from ..control.knees.registry import mechanisms
+from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.metrics import compute_metrics
 from ..gait.reference import load_reference
@@ -20,6 +21,7 @@ from ..gait.walk_summary import walk_summary
 from ..io import write_json
 from ..model.gait_model import load_model
 from ..model.prosthetic_model import load_prosthetic_model
+from .prosthesis_walk import DEFAULT_INTEGRATOR as PROSTHESIS_INTEGRATOR
 from .prosthesis_walk import (
     PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
     SHIPPED_PROSTHESES,
@@ -45,6 +47,7 @@ def run_comparison(
     intact: str = "pd",
     show_progress: bool = True,
     normal_gains: Path | None = None,
+    integrator: str | None = None,
 ) -> dict:
     """Simulate normal + every (model, prosthesis) pair; write ``comparison.json``; return it.
 
@@ -55,6 +58,9 @@ def run_comparison(
         intact: how the intact joints are driven (``pd`` or ``replay``).
         normal_gains: the normal walk's gains file, also driving the amputees'
             intact joints (default: the shipped gains).
+        integrator: the integrator of every walk, at its largest tested step (default: the linearly
+            implicit step for the normal walk, RK4 for the prosthesis walks: see
+            :data:`~amputee_gait.prosthesis_walk.DEFAULT_INTEGRATOR`).
     """
     out_dir = Path(out_dir)
     reference = load_reference()
@@ -67,7 +73,7 @@ def run_comparison(
     normal, normal_completion = load_gains_file(normal_gains)
     runs = 1 + len(loaded_models) * len(params)
     with progress_bar(runs, show_progress, "walks", unit="walks") as tick:
-        options = walk_options(cycles, normal.cycle_s or reference.cycle_s)
+        options = walk_options(cycles, normal.cycle_s or reference.cycle_s, integrator=integrator or LINEARLY_IMPLICIT)
         result = simulate_walk(normal_model, reference, normal, options)
         metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
@@ -84,7 +90,8 @@ def run_comparison(
                 if label in entries:
                     label = f"{label}:{Path(path).stem}"
                 walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles,
-                                           normal_gains=normal_gains, intact=intact)
+                                           normal_gains=normal_gains, intact=intact,
+                                           integrator=integrator or PROSTHESIS_INTEGRATOR)
                 entry = {
                     "knee": prosthesis.knee,
                     "model": str(gait_model.path),

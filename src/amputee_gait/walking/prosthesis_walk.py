@@ -22,6 +22,7 @@ from ..control.parameter_declarations import PROSTHESIS_FIELDS
 from ..control.pd_tracking import PDTrackingParameters
 from ..control.prosthesis import ProsthesisParameters
 from ..conventions import LEG_JOINTS
+from ..dynamics.integrators import LINEARLY_IMPLICIT, RK4
 from ..dynamics.simulation import SimulationResult
 from ..errors import ConfigError
 from ..gait.metrics import GaitMetrics, compute_metrics, stride_normalised
@@ -38,6 +39,10 @@ SHIPPED_PROSTHESES = {
 PAPER_ANKLE_MEAN_ABS_DIFF_DEG = 11.0  # the paper gives one ankle figure for all three knees
 # The replayed torques come from this many cycles of the normal walk.
 PROFILE_CYCLES = 6
+# The amputee walk's integrator unless one is asked for: the linearly implicit step meets
+# its accuracy criterion (0.25 deg from converged RK4) on the normal walk but at no tested
+# step on the prosthesis walks (tests/test_integrator_accuracy.py: 1-19 deg at 5e-4..2e-3 s).
+DEFAULT_INTEGRATOR = RK4
 
 
 @dataclass
@@ -81,11 +86,13 @@ def torque_profile_of(result: SimulationResult, reference: GaitReference, body_m
 
 
 @lru_cache(maxsize=4)
-def normal_torque_profile(normal_gains_path: str, reference: GaitReference) -> TorqueProfile:
+def normal_torque_profile(
+    normal_gains_path: str, reference: GaitReference, integrator: str = LINEARLY_IMPLICIT
+) -> TorqueProfile:
     """Torques of the normal walk under the given gains, averaged over its strides (cached)."""
     gait_model = load_model("normal")
     params = load_gains(Path(normal_gains_path))
-    options = walk_options(PROFILE_CYCLES, params.cycle_s or reference.cycle_s)
+    options = walk_options(PROFILE_CYCLES, params.cycle_s or reference.cycle_s, integrator=integrator)
     result = simulate_walk(gait_model, reference, params, options)
     if result.fell:
         raise ConfigError(f"the normal walk under {normal_gains_path} fails ({result.reason}); no torques to replay")
@@ -102,14 +109,15 @@ def simulate_prosthesis(
     intact: str = "pd",
     dt_s: float | None = None,
     progress=None,
+    integrator: str = DEFAULT_INTEGRATOR,
 ) -> ProsthesisWalk:
     """Simulate ``cycles`` gait cycles of the amputee walk and measure it."""
     gains_path = Path(normal_gains) if normal_gains is not None else DEFAULT_GAINS
     normal: PDTrackingParameters = load_gains(gains_path)
-    profile = normal_torque_profile(str(gains_path), reference) if intact == "replay" else None
+    profile = normal_torque_profile(str(gains_path), reference, integrator) if intact == "replay" else None
     controller = AmputeeController(gait_model, reference, normal, prosthesis, side=side, intact=intact,
                                    torque_profile=profile)
-    options = walk_options(cycles, normal.cycle_s or reference.cycle_s, dt_s)
+    options = walk_options(cycles, normal.cycle_s or reference.cycle_s, dt_s, integrator)
     result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
                                       progress=progress)
     return ProsthesisWalk(result, compute_metrics(result, reference, gait_model.total_mass_kg), side)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..control.gains_file import DEFAULT_GAINS, load_gains_file
+from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.metrics import compute_metrics
 from ..gait.reference import load_reference
@@ -27,6 +28,7 @@ def run_normal_walk(
     dt_s: float | None = None,
     show_progress: bool = True,
     reference_map=None,
+    integrator: str = LINEARLY_IMPLICIT,
 ) -> dict:
     """Simulate ``cycles`` gait cycles of the normal walk; write trajectory.npz and summary.json.
 
@@ -36,7 +38,7 @@ def run_normal_walk(
     ref = load_reference(reference, mapping=reference_map)
     parameters, completion = load_gains_file(gains)
     cycle_s = parameters.cycle_s or ref.cycle_s
-    options = walk_options(cycles, cycle_s, dt_s)
+    options = walk_options(cycles, cycle_s, dt_s, integrator)
     with progress_bar(options.duration_s, show_progress, "simulating") as update:
         result = simulate_walk(gait_model, ref, parameters, options, progress=update)
     metrics = compute_metrics(result, ref, gait_model.total_mass_kg)
@@ -48,7 +50,6 @@ def run_normal_walk(
         "gains": str(gains or DEFAULT_GAINS),
         "controller": asdict(parameters),
         **({"gains_completion": completion} if completion else {}),
-        "dt_s": options.dt_s,
         "amputee_gait_version": __version__,
     }
     out_dir = Path(out_dir)
