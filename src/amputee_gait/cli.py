@@ -55,6 +55,24 @@ def _add_compare(sub) -> None:
     p.set_defaults(handler=_run_compare)
 
 
+def _add_push(sub) -> None:
+    p = sub.add_parser("push", help="the largest push on the HAT each walk survives (normal and each prosthesis)")
+    p.add_argument("--out", type=Path, required=True, help="output folder (push.json)")
+    p.add_argument("--gains", type=Path, default=None,
+                   help="normal-walk gains, also driving the intact joints (default: the shipped gains)")
+    p.add_argument("--prosthesis", action="append", type=Path, default=None, metavar="PARAMS",
+                   help="prosthesis parameter file; repeatable (default: the three shipped optimised prostheses)")
+    p.add_argument("--duration-s", type=positive_float, default=0.1, help="how long the push acts, s (default 0.1)")
+    p.add_argument("--max-impulse-n-s", type=positive_float, default=60.0,
+                   help="largest impulse tried, N*s (default 60)")
+    p.add_argument("--resolution-n-s", type=positive_float, default=0.5,
+                   help="bisection resolution, N*s (default 0.5)")
+    p.add_argument("--strides-after", type=positive_int, default=5,
+                   help="strides the walk must complete after the push (default 5)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(handler=_run_push)
+
+
 def _add_reproduce(sub) -> None:
     p = sub.add_parser("reproduce", help="run the paper's study on the shipped defaults and write report.html")
     p.add_argument("--out", type=Path, required=True, help="output folder (report.html, comparison.json, walks)")
@@ -77,6 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_simulate(sub)
     add_optimise_parser(sub)
     _add_compare(sub)
+    _add_push(sub)
     add_replay_parser(sub)
     add_plot_parser(sub)
     _add_bench(sub)
@@ -113,6 +132,19 @@ def _run_compare(args) -> int:
                                 intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains)
     print(format_comparison(comparison))
     print(f"wrote {args.out / 'comparison.json'}")
+    return 0
+
+
+def _run_push(args) -> int:
+    from .push import PushTestSettings
+    from .push_study import format_push_study, run_push_study
+
+    settings = PushTestSettings(duration_s=args.duration_s, max_impulse_n_s=args.max_impulse_n_s,
+                                resolution_n_s=args.resolution_n_s, strides_after=args.strides_after)
+    document = run_push_study(args.out, settings, normal_gains=args.gains, prostheses=args.prosthesis,
+                              show_progress=not args.quiet)
+    print(format_push_study(document))
+    print(f"wrote {args.out / 'push.json'}")
     return 0
 
 

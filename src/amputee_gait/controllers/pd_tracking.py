@@ -16,8 +16,10 @@ documented parameters of :class:`PDTrackingParameters`:
   strike and to 0.5 at each left one, so the targets follow the walk's own
   rhythm instead of a clock;
 * **foot placement** (optional, SIMBICON-style balance): the swing hip target is
-  raised by ``balance_velocity_gain`` x (COM speed - nominal speed), faded in over
-  the same swing window, so a walk that speeds up takes a longer step;
+  raised by ``balance_velocity_gain`` x (COM speed - nominal speed) +
+  ``balance_position_gain`` x (COM x - stance ankle x), faded in over the same
+  swing window, so a walk that speeds up, or whose body has moved ahead of its
+  stance foot, takes a longer step (SIMBICON's c_v and c_d, Yin et al. 2007);
 * **HAT attitude**: ``hat_mode="residual"`` applies the HAT's PD torque from the
   world on ``root_pitch`` (a residual actuator, like OpenSim's residuals: not
   physically available to a person, so its RMS is reported by every summary);
@@ -90,6 +92,8 @@ class PDTrackingParameters:
         phase_reset: resynchronise the phase at each heel strike.
         balance_velocity_gain_rad_s_per_m: foot-placement gain on the swing hip, rad per m/s.
         balance_nominal_speed_m_s: COM speed at which foot placement adds nothing, m/s.
+        balance_position_gain_rad_per_m: foot-placement gain on the COM's forward distance
+            from the stance ankle, rad per m.
         cycle_s: gait cycle the targets are played at, s (None: the reference's own).
     """
 
@@ -100,6 +104,7 @@ class PDTrackingParameters:
     phase_reset: bool = True
     balance_velocity_gain_rad_s_per_m: float = 0.0
     balance_nominal_speed_m_s: float = 1.0
+    balance_position_gain_rad_per_m: float = 0.0
     cycle_s: float | None = None
 
     def __post_init__(self) -> None:
@@ -253,6 +258,7 @@ class PDTrackingController:
         self._p[_P_MODE] = HAT_MODES.index(parameters.hat_mode)
         self._p[_P_EXTRA : _P_EXTRA + 3] = parameters.swing_extra_rad
         self._loaded = {side: False for side in SIDES}
+        self._ankle_ids = [gait_model.model.getJointId(f"{side}_ankle") for side in SIDES]
 
     def reset(self, phase: float = 0.0) -> None:
         """Start the gait phase at ``phase`` (right leg, cycles) at t = 0."""
@@ -280,11 +286,20 @@ class PDTrackingController:
             self._p[_P_LOAD] = fz_right / total if total > 1.0 else 0.0
             self._p[_P_LOAD + 1] = fz_left / total if total > 1.0 else 0.0
         gain = params.balance_velocity_gain_rad_s_per_m
-        if gain:
+        position_gain = params.balance_position_gain_rad_per_m
+        if gain or position_gain:
             pin.centerOfMass(self._model, self._data, q, v)
             offset = gain * (self._com_velocity[0] - params.balance_nominal_speed_m_s)
+            com_x = self._data.com[0][0]  # centerOfMass also placed the joints (data.oMi)
             for s, side in enumerate(SIDES):
-                self._p[_P_BAL + s] = 0.0 if self._loaded[side] else offset
+                stance = 1 - s  # the other foot; with both (or neither) loaded no leg swings
+                if self._loaded[side] or not self._loaded[SIDES[stance]]:
+                    self._p[_P_BAL + s] = 0.0
+                    continue
+                self._p[_P_BAL + s] = offset
+                if position_gain:
+                    ankle_x = self._data.oMi[self._ankle_ids[stance]].translation[0]
+                    self._p[_P_BAL + s] += position_gain * (com_x - ankle_x)
 
     def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
         pd_torques(t, q, v, self._coeffs, self._p, out)

@@ -8,7 +8,7 @@ Each number of :class:`PDTrackingParameters` has a name ("slot"):
 * ``swing_extra_hip_rad``, ``swing_extra_knee_rad``, ``swing_extra_ankle_rad``:
   peaks of the swing-clearance bump, rad;
 * ``hat_pitch_target_rad``, ``balance_velocity_gain_rad_s_per_m``,
-  ``balance_nominal_speed_m_s``, ``cycle_s``: as in :class:`PDTrackingParameters`.
+  ``balance_nominal_speed_m_s``, ``balance_position_gain_rad_per_m``, ``cycle_s``: as in :class:`PDTrackingParameters`.
 
 A tied name sets both sides at once: ``k_hip`` sets ``k_right_hip`` and
 ``k_left_hip`` (likewise ``k_knee``, ``k_ankle``, ``c_hip``, ``c_knee``, ``c_ankle``).
@@ -31,7 +31,8 @@ from .toml_tables import Table
 LEG_KINDS = ("hip", "knee", "ankle")
 SCALAR_SLOTS = (
     "swing_extra_hip_rad", "swing_extra_knee_rad", "swing_extra_ankle_rad",
-    "hat_pitch_target_rad", "balance_velocity_gain_rad_s_per_m", "balance_nominal_speed_m_s", "cycle_s",
+    "hat_pitch_target_rad", "balance_velocity_gain_rad_s_per_m", "balance_nominal_speed_m_s",
+    "balance_position_gain_rad_per_m", "cycle_s",
 )
 SLOTS = tuple(f"{g}_{joint}" for g in "kc" for joint in ACTUATED) + SCALAR_SLOTS
 TIES = {f"{g}_{kind}": (f"{g}_right_{kind}", f"{g}_left_{kind}") for g in "kc" for kind in LEG_KINDS}
@@ -52,7 +53,8 @@ def _default_slots() -> dict[str, float]:
         values[f"c_{joint}"] = d.gains.damping_nm_s_per_rad[i]
     for kind, value in zip(LEG_KINDS, d.swing_extra_rad):
         values[f"swing_extra_{kind}_rad"] = value
-    for name in ("hat_pitch_target_rad", "balance_velocity_gain_rad_s_per_m", "balance_nominal_speed_m_s"):
+    for name in ("hat_pitch_target_rad", "balance_velocity_gain_rad_s_per_m", "balance_nominal_speed_m_s",
+                 "balance_position_gain_rad_per_m"):
         values[name] = getattr(d, name)
     if d.cycle_s is not None:
         values["cycle_s"] = d.cycle_s
@@ -90,6 +92,7 @@ class GainParameterisation:
             phase_reset=self.phase_reset,
             balance_velocity_gain_rad_s_per_m=values["balance_velocity_gain_rad_s_per_m"],
             balance_nominal_speed_m_s=values["balance_nominal_speed_m_s"],
+            balance_position_gain_rad_per_m=values["balance_position_gain_rad_per_m"],
             cycle_s=values.get("cycle_s"),
         )
 

@@ -3,6 +3,7 @@
 All terms are in degrees, so they add up: ::
 
     cost = tracking_deg + fall_penalty_deg + w_effort * effort_rms_nm + w_residual * residual_hat_rms_nm
+           + w_grf * max(0, peak_vertical_grf_bw - grf_peak_allowed_bw)
 
 * ``tracking_deg``: weighted mean, over the joints, of the stride-normalised RMS
   angle error over the cycles after the first (:func:`~amputee_gait.metrics.compute_metrics`);
@@ -15,6 +16,9 @@ All terms are in degrees, so they add up: ::
   pays P x (1 - strides completed / planned).
 * ``effort_rms_nm``: RMS of the six leg joints' torques over the whole walk, N*m.
 * ``residual_hat_rms_nm``: RMS of the HAT torque applied from the world, N*m.
+* ``peak_vertical_grf_bw``: the largest single-foot vertical GRF over the analysed
+  strides, body weights; only its excess over ``grf_peak_allowed_bw`` costs, so the
+  term softens heel-strike impacts without pulling the ordinary ~1.1-1.2 BW peaks.
 """
 
 from __future__ import annotations
@@ -43,12 +47,16 @@ class WalkCostWeights:
         fall_penalty_deg: P, the penalty of a fall at t = 0, deg.
         effort_weight_deg_per_nm: weight of the RMS leg torque, deg per N*m.
         residual_hat_weight_deg_per_nm: weight of the RMS residual HAT torque, deg per N*m.
+        grf_peak_weight_deg_per_bw: weight of the vertical GRF peak's excess, deg per body weight.
+        grf_peak_allowed_bw: vertical GRF peak that costs nothing, body weights.
     """
 
     joint_weights: tuple[tuple[str, float], ...] = tuple((joint, 1.0) for joint in WEIGHTED_JOINTS)
     fall_penalty_deg: float = 100.0
     effort_weight_deg_per_nm: float = 0.0
     residual_hat_weight_deg_per_nm: float = 0.0
+    grf_peak_weight_deg_per_bw: float = 0.0
+    grf_peak_allowed_bw: float = 1.2
 
     def to_dict(self) -> dict:
         return {
@@ -56,6 +64,8 @@ class WalkCostWeights:
             "fall_penalty_deg": self.fall_penalty_deg,
             "effort_weight_deg_per_nm": self.effort_weight_deg_per_nm,
             "residual_hat_weight_deg_per_nm": self.residual_hat_weight_deg_per_nm,
+            "grf_peak_weight_deg_per_bw": self.grf_peak_weight_deg_per_bw,
+            "grf_peak_allowed_bw": self.grf_peak_allowed_bw,
         }
 
 
@@ -87,13 +97,16 @@ def walk_cost(
     legs = [result.column(joint) for joint in LEG_JOINTS]
     effort = float(np.sqrt(np.mean(result.tau[:, legs] ** 2))) if len(result.t) else 0.0
     residual = metrics.residual_hat_rms_nm if math.isfinite(metrics.residual_hat_rms_nm) else 0.0
+    peak = metrics.peak_vertical_grf_bw if math.isfinite(metrics.peak_vertical_grf_bw) else 0.0
     cost = (tracking + penalty + weights.effort_weight_deg_per_nm * effort
-            + weights.residual_hat_weight_deg_per_nm * residual)
+            + weights.residual_hat_weight_deg_per_nm * residual
+            + weights.grf_peak_weight_deg_per_bw * max(0.0, peak - weights.grf_peak_allowed_bw))
     terms = {
         "tracking_deg": tracking,
         "fall_penalty_deg": penalty,
         "effort_rms_nm": effort,
         "residual_hat_rms_nm": residual,
+        "peak_vertical_grf_bw": peak,
         "rms_error_deg": errors,
         "status": result.status,
         "duration_s": result.duration_s,
@@ -147,6 +160,9 @@ def parse_walk_cost(table: Table) -> WalkCostWeights:
         residual_hat_weight_deg_per_nm=table.number(
             "residual_hat_weight_deg_per_nm", d.residual_hat_weight_deg_per_nm, minimum=0.0
         ),
+        grf_peak_weight_deg_per_bw=table.number("grf_peak_weight_deg_per_bw", d.grf_peak_weight_deg_per_bw,
+                                                minimum=0.0),
+        grf_peak_allowed_bw=table.number("grf_peak_allowed_bw", d.grf_peak_allowed_bw, positive=True),
     )
     table.finish()
     return parsed

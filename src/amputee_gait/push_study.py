@@ -1,0 +1,87 @@
+"""``amputee-gait push``: the push test (:mod:`~amputee_gait.push`) on the normal walk and each prosthesis."""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+
+from . import __version__
+from .controllers.amputee import AmputeeController
+from .controllers.pd_tracking import PDTrackingController
+from .io import DEFAULT_GAINS, load_gains, write_json
+from .model import load_model
+from .prosthesis_urdf import load_prosthetic_model
+from .prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
+from .push import PUSH_NOTE, PushTestSettings, push_test
+from .reference import load_reference
+from .runs import format_number, progress_bar
+
+
+def run_push_study(
+    out_dir: Path,
+    settings: PushTestSettings,
+    normal_gains: Path | None = None,
+    prostheses: list[Path] | None = None,
+    model: str = "transfemoral",
+    show_progress: bool = True,
+) -> dict:
+    """Push-test the normal walk and the amputee walk with each prosthesis; write ``push.json``."""
+    reference = load_reference()
+    normal = load_gains(normal_gains)
+    cycle_s = normal.cycle_s or reference.cycle_s
+    settings.check_fits(cycle_s)
+    files = prostheses or list(SHIPPED_PROSTHESES.values())
+    loaded = [(path, load_prosthesis_parameters(path)[0]) for path in files]
+    prosthetic_model, side = load_prosthetic_model(model)
+    normal_model = load_model("normal")
+    walks = {}
+    with progress_bar(1 + len(loaded), show_progress, "push tests", unit="walks") as tick:
+        walks["normal"] = {
+            "hat_mode": normal.hat_mode,
+            **push_test(normal_model, reference, lambda: PDTrackingController(normal_model, reference, normal),
+                        normal.hat_pitch_target_rad, cycle_s, settings),
+        }
+        tick(1)
+        for i, (path, prosthesis) in enumerate(loaded):
+            def make(prosthesis=prosthesis):
+                return AmputeeController(prosthetic_model, reference, normal, prosthesis, side=side, intact="pd")
+
+            walks[prosthesis.knee] = {
+                "prosthesis_file": str(path),
+                "hat_mode": normal.hat_mode,
+                **push_test(prosthetic_model, reference, make, normal.hat_pitch_target_rad, cycle_s, settings),
+            }
+            tick(2 + i)
+    document = {
+        "note": PUSH_NOTE,
+        "settings": asdict(settings),
+        "gains": str(normal_gains or DEFAULT_GAINS),
+        "walks": walks,
+        "amputee_gait_version": __version__,
+    }
+    write_json(Path(out_dir) / "push.json", document)
+    return document
+
+
+def format_push_study(document: dict) -> str:
+    """The largest survived pushes as a fixed-width table, with the note that the push is a world force."""
+    settings = document["settings"]
+    cap = settings["max_impulse_n_s"]
+    rows = [("walk", "forward (N*s)", "backward (N*s)", "HAT held by")]
+    for label, walk in document["walks"].items():
+        cells = []
+        for direction in ("forward", "backward"):
+            value = walk[f"{direction}_largest_survived_n_s"]
+            if value is None:
+                cells.append("falls unpushed")
+            else:
+                cells.append((">= " if value >= cap else "") + format_number(value, ".1f"))
+        held = "residual (world torque)" if walk["hat_mode"] == "residual" else "hips (no world torque)"
+        rows.append((label, *cells, held))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)) for row in rows]
+    lines.insert(1, "-" * len(lines[0]))
+    lines.append(f"(largest impulse survived with {settings['strides_after']} more strides, a horizontal force"
+                 f" on the HAT for {settings['duration_s']} s at right mid-stance, to within"
+                 f" {settings['resolution_n_s']} N*s; {PUSH_NOTE})")
+    return "\n".join(lines)
