@@ -42,7 +42,7 @@ def test_simulate_summary_has_the_documented_keys(walk_dir):
     assert summary["fell"] is False
     assert summary["cycles_completed"] == 3
     assert set(summary["rms_error_deg"]) == {f"{s}_{k}" for s in ("right", "left") for k in ("hip", "knee", "ankle")}
-    assert summary["residual_hat_rms_nm"] > 0
+    assert summary["hat_mode"] == "stance_hip" and summary["residual_hat_rms_nm"] == 0.0  # self-balanced
 
 
 def test_shipped_models_include_normal():

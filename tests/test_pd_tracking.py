@@ -34,7 +34,7 @@ def _random_state(gm, seed):
 
 
 def test_eq4_torque_on_every_actuated_joint(gm, ref):
-    params = PDTrackingParameters(gains=PDGains(K, C), phase_reset=False)
+    params = PDTrackingParameters(gains=PDGains(K, C), phase_reset=False, hat_mode="residual")
     q, v = _random_state(gm, 1)
     t = 0.3
     _, tau = _torques(gm, ref, params, t, q, v)
@@ -79,7 +79,7 @@ def test_swing_bump_is_smooth_and_its_rate_is_the_target_derivative(gm, ref):
 
 
 def test_stance_hip_mode_holds_the_hat_through_the_loaded_hips(gm, ref):
-    residual = PDTrackingParameters(gains=PDGains(K, C), phase_reset=False)
+    residual = PDTrackingParameters(gains=PDGains(K, C), phase_reset=False, hat_mode="residual")
     stance = PDTrackingParameters(gains=PDGains(K, C), phase_reset=False, hat_mode="stance_hip")
     q, v = _random_state(gm, 2)
     grf = np.array([[0.0, 600.0], [0.0, 200.0]])  # right foot carries 3/4 of the load

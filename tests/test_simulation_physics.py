@@ -184,6 +184,7 @@ HAND_TUNED = PDTrackingParameters(
     ),
     swing_extra_rad=(0.0, 0.17, 0.08),
     phase_reset=False,
+    hat_mode="residual",
 )
 GAINS = {"hand_tuned": lambda: HAND_TUNED, "shipped": load_gains}
 COMPARED_JOINTS = (*LEG_JOINTS, "root_pitch")

@@ -87,3 +87,16 @@ def test_a_phase_shift_shows_as_the_expected_error(gm, ref):
     expected = math.degrees(np.sqrt(np.mean((ref.angles(percent + shift)[1] - ref.angles(percent)[1]) ** 2)))
     assert metrics.rms_error_deg["right_knee"] == pytest.approx(expected, rel=0.02)
     assert expected > 5.0
+
+
+def test_stride_variability_is_zero_on_a_limit_cycle_and_the_spread_of_a_drift(gm, ref):
+    steady = compute_metrics(_synthetic_walk(gm, ref, stride_s=1.1, n_strides=14), ref, gm.total_mass_kg)
+    assert max(steady.stride_variability_deg.values()) < 0.01
+    # A knee that drifts by 0.1 deg per stride: over the last 10 strides (0.0 .. 0.9 deg of drift)
+    # the spread at every percent is the SD of 0, 0.1, ..., 0.9 deg, i.e. 0.287 deg.
+    result = _synthetic_walk(gm, ref, stride_s=1.1, n_strides=14)
+    knee = result.column("right_knee")
+    result.q[:, knee] += np.radians(0.1) * np.floor(result.t / 1.1 + 1e-9)
+    drifting = compute_metrics(result, ref, gm.total_mass_kg)
+    assert drifting.stride_variability_deg["right_knee"] == pytest.approx(np.std(np.arange(10) * 0.1), rel=0.02)
+    assert drifting.stride_variability_deg["left_knee"] < 0.01

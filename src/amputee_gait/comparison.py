@@ -29,8 +29,9 @@ from .walk import simulate_walk, walk_options
 DEFAULT_PROSTHETIC_MODEL = "transfemoral"
 
 
-def _walk_entry(result, metrics) -> dict:
+def _walk_entry(result, metrics, hat_mode: str) -> dict:
     return {
+        "hat_mode": hat_mode,
         "fell": result.fell,
         "status": result.status,
         "reason": result.reason,
@@ -38,6 +39,9 @@ def _walk_entry(result, metrics) -> dict:
         "mean_speed_m_s": metrics.mean_speed_m_s,
         "stride_time_s": metrics.stride_time_s,
         "residual_hat_rms_nm": metrics.residual_hat_rms_nm,
+        "peak_vertical_grf_bw": metrics.peak_vertical_grf_bw,
+        "vertical_grf_correlation": metrics.vertical_grf_correlation,
+        "stride_variability_deg": metrics.stride_variability_deg,
         "mean_abs_error_deg": metrics.mean_abs_error_deg,
         "rms_error_deg": metrics.rms_error_deg,
     }
@@ -78,7 +82,7 @@ def run_comparison(
         metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
         normal_entry = {"model": str(normal_model.path), "gains": str(normal_gains or DEFAULT_GAINS),
-                        **_walk_entry(result, metrics)}
+                        **_walk_entry(result, metrics, normal.hat_mode)}
         write_json(out_dir / "normal" / "summary.json", normal_entry)
         done = 1
         tick(done)
@@ -100,7 +104,7 @@ def run_comparison(
                     "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
                     "paper_knee_mean_abs_diff_deg": PAPER_KNEE_MEAN_ABS_DIFF_DEG[prosthesis.knee],
                     "paper_ankle_mean_abs_diff_deg": PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
-                    **_walk_entry(walk.result, walk.metrics),
+                    **_walk_entry(walk.result, walk.metrics, normal.hat_mode),
                     "prosthesis": prosthesis.to_dict(),
                 }
                 entries[label] = entry
@@ -125,7 +129,14 @@ def run_comparison(
     return comparison
 
 
-TABLE_HEADER = ("walk", "knee diff (deg)", "paper", "ankle diff (deg)", "paper", "cycles", "fell")
+TABLE_HEADER = ("walk", "knee diff (deg)", "paper", "ankle diff (deg)", "paper", "cycles", "fell",
+                "world torque on HAT (N*m RMS)")
+RESIDUAL_NOTE = "residual: a torque from the world holds the HAT"
+
+
+def _label(label: str, entry: dict) -> str:
+    """A walk's row label, saying so when the world's residual torque held it up."""
+    return f"{label} ({RESIDUAL_NOTE})" if entry.get("hat_mode") == "residual" else label
 
 
 def comparison_rows(comparison: dict) -> list[tuple[str, ...]]:
@@ -135,13 +146,13 @@ def comparison_rows(comparison: dict) -> list[tuple[str, ...]]:
 
     normal = comparison["normal"]
     side = next((e["prosthetic_side"] for e in comparison["prostheses"].values()), "right")
-    rows = [("normal (PD tracking)", num(normal["mean_abs_error_deg"][f"{side}_knee"]), "",
+    rows = [(_label("normal (PD tracking)", normal), num(normal["mean_abs_error_deg"][f"{side}_knee"]), "",
              num(normal["mean_abs_error_deg"][f"{side}_ankle"]), "", str(normal["cycles_completed"]),
-             "yes" if normal["fell"] else "no")]
+             "yes" if normal["fell"] else "no", num(normal["residual_hat_rms_nm"]))]
     for label, e in comparison["prostheses"].items():
-        rows.append((label, num(e["knee_mean_abs_diff_deg"]), num(e["paper_knee_mean_abs_diff_deg"]),
+        rows.append((_label(label, e), num(e["knee_mean_abs_diff_deg"]), num(e["paper_knee_mean_abs_diff_deg"]),
                      num(e["ankle_mean_abs_diff_deg"]), num(e["paper_ankle_mean_abs_diff_deg"]),
-                     str(e["cycles_completed"]), "yes" if e["fell"] else "no"))
+                     str(e["cycles_completed"]), "yes" if e["fell"] else "no", num(e["residual_hat_rms_nm"])))
     return rows
 
 

@@ -25,6 +25,8 @@ GRAVITY_M_S2 = 9.81
 # one of the same foot is a bounce of the same contact, not a new stride.
 MIN_STRIDE_FRACTION = 0.4
 N_PERCENT = 101
+# Stride-to-stride variability is measured over this many last strides.
+VARIABILITY_STRIDES = 10
 
 
 def heel_strikes(result: SimulationResult, side: str, min_interval_s: float) -> np.ndarray:
@@ -62,6 +64,10 @@ class GaitMetrics:
             (the whole walk if there are none), body weights.
         vertical_grf_correlation: correlation of the stride-normalised vertical
             GRF with the reference's (both feet pooled; NaN if unavailable).
+        stride_variability_deg: per joint, stride-to-stride variability over the last
+            ``VARIABILITY_STRIDES`` analysed strides: the RMS over the cycle of the
+            standard deviation across strides at each percent, degrees (NaN with
+            fewer than 2 strides). A walk on a limit cycle has ~0; a drifting one does not.
     """
 
     cycles_completed: int
@@ -73,6 +79,7 @@ class GaitMetrics:
     residual_hat_rms_nm: float
     peak_vertical_grf_bw: float
     vertical_grf_correlation: float
+    stride_variability_deg: dict[str, float] = field(default_factory=dict)
     strides: dict[str, list[tuple[float, float]]] = field(default_factory=dict, repr=False)
 
 
@@ -88,18 +95,20 @@ def compute_metrics(
     analysed = {side: strides[side][skip_strides:] for side in SIDES}
     percent = np.linspace(0.0, 1.0, N_PERCENT)
     ref_angles = reference.angles(percent)  # (3, 101), rad
-    rms, mae = {}, {}
+    rms, mae, variability = {}, {}, {}
     for side in SIDES:
         for j, kind in enumerate(JOINT_KINDS):
             name = f"{side}_{kind}"
             column = result.q[:, result.column(name)]
-            diffs = [stride_normalised(result, column, a, b) - ref_angles[j] for a, b in analysed[side]]
-            if diffs:
-                d = np.degrees(np.concatenate(diffs))
+            curves = [stride_normalised(result, column, a, b) for a, b in analysed[side]]
+            if curves:
+                d = np.degrees(np.concatenate([c - ref_angles[j] for c in curves]))
                 rms[name] = float(np.sqrt(np.mean(d**2)))
                 mae[name] = float(np.mean(np.abs(d)))
             else:
                 rms[name] = mae[name] = math.nan
+            last = np.degrees(np.array(curves[-VARIABILITY_STRIDES:]))
+            variability[name] = float(np.sqrt(np.mean(np.var(last, axis=0)))) if len(last) >= 2 else math.nan
 
     x = result.q[:, result.column("root_x")]
     right = analysed["right"]
@@ -135,5 +144,6 @@ def compute_metrics(
         residual_hat_rms_nm=float(np.sqrt(np.mean(residual**2))) if residual.size else math.nan,
         peak_vertical_grf_bw=float(result.grf[window, :, 1].max() / weight) if window.any() else math.nan,
         vertical_grf_correlation=grf_corr,
+        stride_variability_deg=variability,
         strides=strides,
     )

@@ -69,8 +69,20 @@ def _table_html(comparison: dict) -> str:
         f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
         "<p class=caption>Mean absolute difference of the (prosthetic) knee flexion and ankle angle from "
         "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
-        "figures: knee 5.9&deg; hydraulic, 11.6&deg; elastic, 13.2&deg; friction; ankle 11&deg;.</p>"
+        "figures: knee 5.9&deg; hydraulic, 11.6&deg; elastic, 13.2&deg; friction; ankle 11&deg;. "
+        f"{html.escape(_balance_sentence(comparison))}</p>"
     )
+
+
+def _balance_sentence(comparison: dict) -> str:
+    """Whether any walk of the comparison was held up by a torque from the world."""
+    walks = {"normal": comparison["normal"], **comparison["prostheses"]}
+    residual = [label for label, e in walks.items() if e.get("hat_mode") == "residual"]
+    if residual:
+        return (f"Held up by a residual torque from the world on the HAT (hat_mode = residual): "
+                f"{', '.join(residual)}; its RMS is in the last column.")
+    return ("Every walk is self-balanced: the HAT is held by the hips, and the only forces from the world are "
+            "the ground's and gravity (the last column is zero).")
 
 
 STYLE = """

@@ -47,6 +47,8 @@ def run_normal_walk(
         "residual_hat_rms_nm": metrics.residual_hat_rms_nm,
         "peak_vertical_grf_bw": metrics.peak_vertical_grf_bw,
         "vertical_grf_correlation": metrics.vertical_grf_correlation,
+        "stride_variability_deg": metrics.stride_variability_deg,
+        "hat_mode": parameters.hat_mode,
         "analysed_strides": metrics.analysed_strides,
         "model": str(gait_model.path),
         "reference": ref.name,
@@ -85,6 +87,8 @@ def format_summary(summary: dict) -> str:
         f"cycles completed  {summary['cycles_completed']} of {summary['cycles_requested']}",
         f"mean speed        {num(summary['mean_speed_m_s'], '.3f')} m/s",
         f"stride time       {num(summary['stride_time_s'], '.3f')} s",
+        f"HAT held by       " + ("a residual torque from the world (hat_mode = residual)"
+                                 if summary.get("hat_mode") == "residual" else "the hips: no world torque"),
         f"residual HAT      {num(summary['residual_hat_rms_nm'], '.1f')} N*m RMS",
         f"peak vertical GRF {num(summary['peak_vertical_grf_bw'], '.2f')} BW",
         "RMS error (deg)   " + "  ".join(f"{k} {num(v, '.1f')}" for k, v in summary["rms_error_deg"].items()),

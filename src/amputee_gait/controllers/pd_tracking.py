@@ -86,7 +86,8 @@ class PDTrackingParameters:
 
     Attributes:
         gains: eq. 4 coefficients.
-        hat_mode: ``"residual"`` (HAT torque from the world) or ``"stance_hip"``.
+        hat_mode: ``"stance_hip"`` (default: the HAT held through the loaded hips) or
+            ``"residual"`` (HAT torque from the world; for comparison only).
         hat_pitch_target_rad: HAT pitch target, rad (forward lean +).
         swing_extra_rad: (hip, knee, ankle) peak of the swing-clearance bump, rad.
         phase_reset: resynchronise the phase at each heel strike.
@@ -98,7 +99,7 @@ class PDTrackingParameters:
     """
 
     gains: PDGains = field(default_factory=PDGains)
-    hat_mode: str = "residual"
+    hat_mode: str = "stance_hip"
     hat_pitch_target_rad: float = 0.0
     swing_extra_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
     phase_reset: bool = True

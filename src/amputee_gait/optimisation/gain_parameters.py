@@ -73,8 +73,8 @@ class GainParameterisation:
 
     free: tuple[FreeParameter, ...]
     fixed: tuple[tuple[str, float], ...]
-    hat_mode: str = "residual"
-    phase_reset: bool = True
+    hat_mode: str = PDTrackingParameters.hat_mode
+    phase_reset: bool = PDTrackingParameters.phase_reset
 
     def controller_parameters(self, x) -> PDTrackingParameters:
         values = dict(self.fixed)
