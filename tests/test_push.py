@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -19,7 +20,7 @@ import pytest
 
 from amputee_gait.cli import main
 from amputee_gait.errors import ConfigError
-from amputee_gait.push import PushedController, PushOutcome, PushTestSettings, largest_survived_push
+from amputee_gait.push import PUSH_NOTE, PushedController, PushOutcome, PushTestSettings, largest_survived_push
 
 G = np.array([0.0, 0.0, -9.81])
 
@@ -89,7 +90,7 @@ def test_bisection_finds_a_known_threshold():
         ({"resolution_n_s": float("nan")}, "resolution_n_s"),
         ({"strides_after": 0}, "strides_after"),
         ({"mid_stance_fraction": 1.5}, "mid_stance_fraction"),
-        ({"resolution_n_s": 80.0}, "resolution_n_s"),
+        ({"resolution_n_s": 150.0}, "resolution_n_s"),
     ],
 )
 def test_settings_outside_their_physical_range_are_refused(kwargs, field):
@@ -103,3 +104,17 @@ def test_a_push_longer_than_the_walk_after_it_is_refused_in_one_line(tmp_path, c
     assert code == 2
     assert err.count("\n") == 1 and "duration_s" in err and "Traceback" not in err
     assert not (tmp_path / "p").exists()
+
+
+def test_the_push_command_reports_each_walk_and_says_the_push_is_a_world_force(tmp_path, capsys):
+    out = tmp_path / "push"
+    assert main(["push", "--out", str(out), "--max-impulse-n-s", "4", "--resolution-n-s", "3", "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    document = json.loads((out / "push.json").read_text())
+    assert PUSH_NOTE in printed and document["note"] == PUSH_NOTE
+    assert set(document["walks"]) == {"normal", "hydraulic", "elastic", "friction"}
+    normal = document["walks"]["normal"]
+    assert normal["hat_mode"] == "stance_hip"
+    # The shipped walk survives a 4 N*s push both ways (the goal is 10); each try is recorded.
+    assert normal["forward_largest_survived_n_s"] == 4.0 and normal["backward_largest_survived_n_s"] == 4.0
+    assert [t["impulse_n_s"] for t in normal["backward_tried"]] == [0.0, -4.0]

@@ -63,8 +63,8 @@ def _add_push(sub) -> None:
     p.add_argument("--prosthesis", action="append", type=Path, default=None, metavar="PARAMS",
                    help="prosthesis parameter file; repeatable (default: the three shipped optimised prostheses)")
     p.add_argument("--duration-s", type=positive_float, default=0.1, help="how long the push acts, s (default 0.1)")
-    p.add_argument("--max-impulse-n-s", type=positive_float, default=60.0,
-                   help="largest impulse tried, N*s (default 60)")
+    p.add_argument("--max-impulse-n-s", type=positive_float, default=100.0,
+                   help="largest impulse tried, N*s (default 100)")
     p.add_argument("--resolution-n-s", type=positive_float, default=0.5,
                    help="bisection resolution, N*s (default 0.5)")
     p.add_argument("--strides-after", type=positive_int, default=5,

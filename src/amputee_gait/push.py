@@ -54,7 +54,7 @@ class PushTestSettings:
     settle_cycles: int = 4
     mid_stance_fraction: float = 0.3
     strides_after: int = 5
-    max_impulse_n_s: float = 60.0
+    max_impulse_n_s: float = 100.0
     resolution_n_s: float = 0.5
 
     def __post_init__(self) -> None:

@@ -26,6 +26,29 @@ documented parameters of :class:`PDTrackingParameters`:
   ``hat_mode="stance_hip"`` applies it through the hips instead, shared in
   proportion to each foot's vertical load (the hips' torques then sum to the
   HAT torque), which is physically consistent but much harder to balance.
+
+**Why the default is stance_hip + phase reset + foot placement on COM velocity
+and position.** Measured with ``jobs/normal.toml``'s search (20 cycles scored,
+linearly implicit integrator at 2e-3 s), each walk 20 cycles:
+
+* targets on a clock (``phase_reset = False``), velocity foot placement only,
+  10 cycles scored (the issue's run): a limit cycle for 15 strides, then a phase
+  slip against the clock at ~16 s and a fall at 21.6 s, 3.6 BW heel strikes;
+  the winning gains below played on a clock instead: 20 cycles, but knee RMS
+  5.1 deg, 4.2 BW heel strikes, GRF correlation 0.81;
+* phase reset at each heel strike, foot placement on COM velocity *and* the
+  COM's distance ahead of the stance ankle (SIMBICON's c_v, c_d), a cost on GRF
+  peaks above 1.3 BW, the HAT's lean target free (the shipped gains: 3,715 +
+  1,794 walks): 40 cycles without a fall, stride-to-stride variability 0.01 deg
+  (a limit cycle), zero world torque, peak 1.30 BW, GRF correlation 0.895, RMS
+  vs Winter hip 6.1/6.4, knee 1.6/2.6, ankle 4.2/4.3 deg (right/left), HAT 0.09
+  deg about its 1.1 deg lean; it survives pushes of >= 60 N*s forward and 31.9
+  N*s backward (``amputee-gait push``).
+
+What is left: the hip's excursion is larger than Winter's (+5.5 deg at heel
+strike, -5 deg at 40-60 %): with the stance hip holding the HAT, the stance
+thigh follows the body's pendular motion instead of its target, and the search
+trades it against the HAT's attitude.
 """
 
 from __future__ import annotations
