@@ -76,7 +76,7 @@ def _add_push(sub) -> None:
 def _add_reproduce(sub) -> None:
     p = sub.add_parser("reproduce", help="run the paper's study on the shipped defaults and write report.html")
     p.add_argument("--out", type=Path, required=True, help="output folder (report.html, comparison.json, walks)")
-    p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles per walk (default 10)")
+    p.add_argument("--cycles", type=positive_int, default=20, help="gait cycles per walk (default 20)")
     p.add_argument("--from-scratch", action="store_true",
                    help="rerun the four optimisation jobs first (long; run again to resume)")
     p.add_argument("--workers", type=positive_int, default=2, help="processes for --from-scratch (default 2)")

@@ -94,7 +94,7 @@ td:not(:first-child) { text-align: right; } img { max-width: 100%; display: bloc
 
 
 def reproduce(
-    out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True
+    out_dir: Path, cycles: int = 20, from_scratch: bool = False, workers: int = 2, show_progress: bool = True
 ) -> dict:
     """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison."""
     from .reference import load_reference
