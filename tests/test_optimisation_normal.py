@@ -42,6 +42,7 @@ TINY_JOB = textwrap.dedent("""\
     swing_extra_hip_rad = 0.1
     swing_extra_ankle_rad = 0.075
     phase_reset = false
+    hat_mode = "residual"   # these gains walk only with the HAT held by the world
     [cost]
     residual_hat_weight_deg_per_nm = 0.01
     [simulation]

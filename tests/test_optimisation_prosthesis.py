@@ -22,9 +22,15 @@ TINY_JOB = textwrap.dedent("""\
     seed = 3
     [prosthesis]
     knee = "hydraulic"
+    # near the shipped design, so that the self-balanced amputee walks
+    knee_swing = 772.0
+    ankle_stiffness_swing_nm_per_rad = 92.0
+    ankle_damping_stance_nm_s_per_rad = 6.0
+    ankle_damping_swing_nm_s_per_rad = 0.17
+    ankle_rest_rad = -0.025
     [parameters.free]
-    log10_knee_stance = { low = 5.5, high = 6.5 }
-    ankle_stiffness_stance_nm_per_rad = { low = 200.0, high = 800.0 }
+    log10_knee_stance = { low = 5.0, high = 5.3 }
+    ankle_stiffness_stance_nm_per_rad = { low = 500.0, high = 700.0 }
     [simulation]
     cycles = 2
     [optimiser.differential_evolution]
@@ -61,11 +67,11 @@ def test_shipped_prosthesis_jobs_are_valid_and_name_their_knee(knee):
     [
         ('knee = "hydraulic"', 'knee = "pneumatic"', "prosthesis.knee"),
         ('knee = "hydraulic"', 'knee = "hydraulic"\nknee_stiffness = 3.0', "prosthesis.knee_stiffness"),
-        ("log10_knee_stance = { low = 5.5, high = 6.5 }", "log10_knee_stance = { low = 6.5, high = 5.5 }",
+        ("log10_knee_stance = { low = 5.0, high = 5.3 }", "log10_knee_stance = { low = 6.5, high = 5.5 }",
          "log10_knee_stance"),
-        ("log10_knee_stance = { low = 5.5, high = 6.5 }", "knee_stance_c = { low = 1.0, high = 2.0 }", "knee_stance_c"),
-        ("log10_knee_stance = { low = 5.5, high = 6.5 }",
-         "log10_knee_stance = { low = 5.5, high = 6.5 }\nknee_stance = { low = 1.0, high = 2.0 }", "knee_stance"),
+        ("log10_knee_stance = { low = 5.0, high = 5.3 }", "knee_stance_c = { low = 1.0, high = 2.0 }", "knee_stance_c"),
+        ("log10_knee_stance = { low = 5.0, high = 5.3 }",
+         "log10_knee_stance = { low = 5.0, high = 5.3 }\nknee_stance = { low = 1.0, high = 2.0 }", "knee_stance"),
         ("cycles = 2", "cycles = 2\nintact = 3", "simulation.intact"),
     ],
 )
@@ -84,7 +90,7 @@ def test_a_tiny_design_job_runs_and_compare_reads_its_result(tmp_path, capsys):
     design = json.loads((out / "prosthesis.json").read_text())
     assert design["prosthesis"]["knee"] == "hydraulic"
     assert design["prosthesis"]["knee_stance"] == pytest.approx(10 ** result["best_params"]["log10_knee_stance"])
-    assert 10**5.5 <= design["prosthesis"]["knee_stance"] <= 10**6.5
+    assert 10**5.0 <= design["prosthesis"]["knee_stance"] <= 10**5.3
     evaluations = [json.loads(line) for line in (out / "evaluations.jsonl").read_text().splitlines()]
     assert len(evaluations) == result["n_evaluations"]
     best = min(evaluations, key=lambda e: e["cost"])

@@ -138,7 +138,9 @@ def test_shipped_gains_walk_five_cycles_close_to_the_reference(gm, ref):
     metrics = compute_metrics(result, ref, gm.total_mass_kg)
     assert result.status == "completed", result.reason
     assert metrics.cycles_completed == 5
-    # Regression bounds on figures checked by eye against the reference (README, issue note).
-    assert max(metrics.rms_error_deg.values()) < 5.0
-    assert 0.7 < metrics.mean_speed_m_s < 1.3
+    # Regression bounds on the self-balanced walk's figures (README: hip 6.1/6.4 deg RMS is
+    # its worst joint, 1.41 m/s), and no torque from the world.
+    assert max(metrics.rms_error_deg.values()) < 7.0
+    assert 1.2 < metrics.mean_speed_m_s < 1.6
+    assert metrics.residual_hat_rms_nm == 0.0
     assert abs(metrics.stride_time_s - ref.cycle_s) < 0.1
