@@ -18,6 +18,8 @@ do not move (the root_x link's weight, 1e-3 N), which leaves up to 1e-3 N and
 The tolerances, 0.01 N and 0.02 N*m, are 50 times below the 1 N*m a hidden world
 torque would leave, and the test shows both: the residual mode violates the
 angular balance by exactly its root_pitch torque, and a hidden 1 N*m is caught.
+The three shipped amputee walks (intact joints by the normal gains, each passive
+knee) are checked the same way.
 """
 
 from __future__ import annotations
@@ -28,9 +30,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from amputee_gait.controllers.amputee import AmputeeController
 from amputee_gait.controllers.pd_tracking import PDTrackingController, PDTrackingParameters
 from amputee_gait.events import GaitEventDetector
 from amputee_gait.io import load_gains
+from amputee_gait.prosthesis_urdf import load_prosthetic_model
+from amputee_gait.prosthesis_walk import shipped_prosthesis
 from amputee_gait.simulation import Simulator
 from amputee_gait.walk import initial_state, simulate_walk, walk_options
 
@@ -139,3 +144,15 @@ def test_no_root_column_of_tau_is_ever_nonzero_in_stance_hip_mode(gm, ref, defau
     for joint in ROOT:
         assert np.all(result.tau[:, result.column(joint)] == 0.0), joint
     assert np.abs(result.tau[:, result.column("left_hip")]).max() > 20.0
+
+
+@pytest.mark.parametrize("knee", ["hydraulic", "elastic", "friction"])
+def test_the_amputee_walks_are_self_balanced_too(ref, default_parameters, knee):
+    gm, side = load_prosthetic_model("transfemoral")
+    prosthesis, _ = shipped_prosthesis(knee)
+    controller = AmputeeController(gm, ref, default_parameters, prosthesis, side=side, intact="pd")
+    violation, taus = momentum_balance_violation(gm, ref, controller, default_parameters.hat_pitch_target_rad)
+    assert np.abs(violation[:, :2]).max() < TOL_N
+    assert np.abs(violation[:, 2]).max() < TOL_NM
+    for joint in ROOT:
+        assert np.all(taus[:, gm.q_index(joint)] == 0.0), joint
