@@ -87,7 +87,7 @@ def format_summary(summary: dict) -> str:
         f"cycles completed  {summary['cycles_completed']} of {summary['cycles_requested']}",
         f"mean speed        {num(summary['mean_speed_m_s'], '.3f')} m/s",
         f"stride time       {num(summary['stride_time_s'], '.3f')} s",
-        f"HAT held by       " + ("a residual torque from the world (hat_mode = residual)"
+        "HAT held by       " + ("a residual torque from the world (hat_mode = residual)"
                                  if summary.get("hat_mode") == "residual" else "the hips: no world torque"),
         f"residual HAT      {num(summary['residual_hat_rms_nm'], '.1f')} N*m RMS",
         f"peak vertical GRF {num(summary['peak_vertical_grf_bw'], '.2f')} BW",
