@@ -42,13 +42,15 @@ linearly implicit integrator at 2e-3 s), each walk 20 cycles:
   1,794 walks): 40 cycles without a fall, stride-to-stride variability 0.01 deg
   (a limit cycle), zero world torque, peak 1.30 BW, GRF correlation 0.895, RMS
   vs Winter hip 6.1/6.4, knee 1.6/2.6, ankle 4.2/4.3 deg (right/left), HAT 0.09
-  deg about its 1.1 deg lean; it survives pushes of >= 60 N*s forward and 31.9
-  N*s backward (``amputee-gait push``).
+  deg about its 1.1 deg lean; it survives pushes of 88.7 N*s forward and 32.0
+  N*s backward (``amputee-gait push``). Its figures agree with RK4 at 2.5e-4 s
+  to 0.15 deg.
 
 What is left: the hip's excursion is larger than Winter's (+5.5 deg at heel
 strike, -5 deg at 40-60 %): with the stance hip holding the HAT, the stance
 thigh follows the body's pendular motion instead of its target, and the search
-trades it against the HAT's attitude.
+trades it against the HAT's attitude: weighting the hip 3 times in the cost
+(400 more Nelder-Mead walks) takes it only from 6.1/6.4 to 5.9/6.2 deg.
 """
 
 from __future__ import annotations
