@@ -40,7 +40,7 @@ def test_the_report_links_its_figures_replay_and_table(study):
         assert (study / src).is_file() and (study / src).stat().st_size > 10_000
     assert 'src="replay.html"' in page and (study / "replay.html").is_file()
     assert "Fig. 8" in page and "5.9" in page
-    assert "<td>mpk</td>" in page and (study / "figures" / "mpk_joint_angles.png").is_file()
+    assert "<td>mpk" in page and (study / "figures" / "mpk_joint_angles.png").is_file()
     assert "http://" not in page and "https://" not in page  # opens offline
 
 

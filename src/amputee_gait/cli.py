@@ -80,10 +80,28 @@ def _add_compare(sub) -> None:
     p.set_defaults(handler=_run_compare)
 
 
+def _add_push(sub) -> None:
+    p = sub.add_parser("push", help="the largest push on the HAT each walk survives (normal and each prosthesis)")
+    p.add_argument("--out", type=Path, required=True, help="output folder (push.json)")
+    p.add_argument("--gains", type=Path, default=None,
+                   help="normal-walk gains, also driving the intact joints (default: the shipped self-balanced gains)")
+    p.add_argument("--prosthesis", action="append", type=Path, default=None, metavar="PARAMS",
+                   help="prosthesis parameter file; repeatable (default: the shipped optimised prostheses)")
+    p.add_argument("--duration-s", type=positive_float, default=0.1, help="how long the push acts, s (default 0.1)")
+    p.add_argument("--max-impulse-n-s", type=positive_float, default=100.0,
+                   help="largest impulse tried, N*s (default 100)")
+    p.add_argument("--resolution-n-s", type=positive_float, default=0.5,
+                   help="bisection resolution, N*s (default 0.5)")
+    p.add_argument("--strides-after", type=positive_int, default=5,
+                   help="strides the walk must complete after the push (default 5)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(handler=_run_push)
+
+
 def _add_reproduce(sub) -> None:
     p = sub.add_parser("reproduce", help="run the paper's study on the shipped defaults and write report.html")
     p.add_argument("--out", type=Path, required=True, help="output folder (report.html, comparison.json, walks)")
-    p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles per walk (default 10)")
+    p.add_argument("--cycles", type=positive_int, default=20, help="gait cycles per walk (default 20)")
     p.add_argument("--from-scratch", action="store_true",
                    help="rerun the optimisation jobs first (long; run again to resume)")
     p.add_argument("--workers", type=positive_int, default=2, help="processes for --from-scratch (default 2)")
@@ -104,6 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_optimise_parser(sub)
     _add_compare(sub)
     add_model_parser(sub)
+    _add_push(sub)
     add_replay_parser(sub)
     add_plot_parser(sub)
     add_export_parser(sub)
@@ -153,6 +172,19 @@ def _run_compare(args) -> int:
     walks = [args.out / "normal"] + [walk_folder(args.out, label) for label in comparison["prostheses"]]
     for path in export_walks(walks, args.export):
         print(f"wrote {path}")
+    return 0
+
+
+def _run_push(args) -> int:
+    from .walking.push import PushTestSettings
+    from .walking.push_study import format_push_study, run_push_study
+
+    settings = PushTestSettings(duration_s=args.duration_s, max_impulse_n_s=args.max_impulse_n_s,
+                                resolution_n_s=args.resolution_n_s, strides_after=args.strides_after)
+    document = run_push_study(args.out, settings, normal_gains=args.gains, prostheses=args.prosthesis,
+                              show_progress=not args.quiet)
+    print(format_push_study(document))
+    print(f"wrote {args.out / 'push.json'}")
     return 0
 
 

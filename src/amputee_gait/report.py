@@ -71,12 +71,21 @@ def _table_html(comparison: dict) -> str:
         "<p class=caption>Mean absolute difference of the (prosthetic) knee flexion and ankle angle from "
         "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
         f"figures: knee {_paper_knee_figures(comparison)}; ankle "
-        f"{comparison['paper']['ankle_mean_abs_diff_deg']:g}&deg;.</p>"
+        f"{comparison['paper']['ankle_mean_abs_diff_deg']:g}&deg;. {html.escape(_balance_sentence(comparison))}</p>"
     )
 
 
 def _paper_knee_figures(comparison: dict) -> str:
     return ", ".join(f"{value:g}&deg; {html.escape(knee)}" for knee, value in comparison["paper"]["knee_mean_abs_diff_deg"].items())
+def _balance_sentence(comparison: dict) -> str:
+    """Whether any walk of the comparison was held up by a torque from the world."""
+    walks = {"normal": comparison["normal"], **comparison["prostheses"]}
+    residual = [label for label, e in walks.items() if e.get("hat_mode") == "residual"]
+    if residual:
+        return (f"Held up by a residual torque from the world on the HAT (hat_mode = residual): "
+                f"{', '.join(residual)}; its RMS is in the last column.")
+    return ("Every walk is self-balanced: the HAT is held by the hips, and the only forces from the world are "
+            "the ground's and gravity (the last column is zero).")
 
 
 STYLE = """

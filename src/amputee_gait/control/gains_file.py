@@ -10,6 +10,8 @@ from .parameter_declarations import CONTROLLER_FIELDS
 from .pd_tracking import PDTrackingParameters
 
 DEFAULT_GAINS = DATA_DIR / "default_gains.json"
+# The self-balanced walker (hat_mode "stance_hip": no torque from the world), fitted by jobs/normal_self_balanced.toml.
+SELF_BALANCED_GAINS = DATA_DIR / "self_balanced_gains.json"
 
 
 def load_gains(path: Path | None = None) -> PDTrackingParameters:

@@ -39,6 +39,8 @@ CONTROLLER_FIELDS = (
           minimum=-1.0, maximum=1.0),
     Field("balance_nominal_speed_m_s", "COM speed at which foot placement adds nothing", unit="m/s",
           minimum=0.0, maximum=3.0),
+    Field("balance_position_gain_rad_per_m", "foot-placement gain on the COM's forward distance from the stance "
+          "ankle (SIMBICON's c_d)", unit="rad/m", minimum=-5.0, maximum=5.0, required=False, default=0.0),
     Field("cycle_s", "gait cycle the targets are played at (null: the reference's own)", unit="s",
           minimum=0.3, maximum=5.0, nullable=True),
 )

@@ -16,14 +16,42 @@ documented parameters of :class:`PDTrackingParameters`:
   strike and to 0.5 at each left one, so the targets follow the walk's own
   rhythm instead of a clock;
 * **foot placement** (optional, SIMBICON-style balance): the swing hip target is
-  raised by ``balance_velocity_gain`` x (COM speed - nominal speed), faded in over
-  the same swing window, so a walk that speeds up takes a longer step;
+  raised by ``balance_velocity_gain`` x (COM speed - nominal speed) +
+  ``balance_position_gain`` x (COM x - stance ankle x), faded in over the same
+  swing window, so a walk that speeds up, or whose body has moved ahead of its
+  stance foot, takes a longer step (SIMBICON's c_v and c_d, Yin et al. 2007);
 * **HAT attitude**: ``hat_mode="residual"`` applies the HAT's PD torque from the
   world on ``root_pitch`` (a residual actuator, like OpenSim's residuals: not
   physically available to a person, so its RMS is reported by every summary);
   ``hat_mode="stance_hip"`` applies it through the hips instead, shared in
   proportion to each foot's vertical load (the hips' torques then sum to the
   HAT torque), which is physically consistent but much harder to balance.
+
+**Why the self-balanced walker (``data/self_balanced_gains.json``, fitted by
+``jobs/normal_self_balanced.toml``) is stance_hip + phase reset + foot placement
+on COM velocity and position.** Measured with ``jobs/normal.toml``'s search (20 cycles scored,
+linearly implicit integrator at 2e-3 s), each walk 20 cycles:
+
+* targets on a clock (``phase_reset = False``), velocity foot placement only,
+  10 cycles scored (the issue's run): a limit cycle for 15 strides, then a phase
+  slip against the clock at ~16 s and a fall at 21.6 s, 3.6 BW heel strikes;
+  the winning gains below played on a clock instead: 20 cycles, but knee RMS
+  5.1 deg, 4.2 BW heel strikes, GRF correlation 0.81;
+* phase reset at each heel strike, foot placement on COM velocity *and* the
+  COM's distance ahead of the stance ankle (SIMBICON's c_v, c_d), a cost on GRF
+  peaks above 1.3 BW, the HAT's lean target free (the shipped gains: 3,715 +
+  1,794 walks): 40 cycles without a fall, stride-to-stride variability 0.01 deg
+  (a limit cycle), zero world torque, peak 1.30 BW, GRF correlation 0.895, RMS
+  vs Winter hip 6.1/6.4, knee 1.6/2.6, ankle 4.2/4.3 deg (right/left), HAT 0.09
+  deg about its 1.1 deg lean; it survives pushes of 88.7 N*s forward and 32.0
+  N*s backward (``amputee-gait push``). Its figures agree with RK4 at 2.5e-4 s
+  to 0.15 deg.
+
+What is left: the hip's excursion is larger than Winter's (+5.5 deg at heel
+strike, -5 deg at 40-60 %): with the stance hip holding the HAT, the stance
+thigh follows the body's pendular motion instead of its target, and the search
+trades it against the HAT's attitude: weighting the hip 3 times in the cost
+(400 more Nelder-Mead walks) takes it only from 6.1/6.4 to 5.9/6.2 deg.
 """
 
 from __future__ import annotations
@@ -82,12 +110,15 @@ class PDTrackingParameters:
 
     Attributes:
         gains: eq. 4 coefficients.
-        hat_mode: ``"residual"`` (HAT torque from the world) or ``"stance_hip"``.
+        hat_mode: ``"residual"`` (HAT torque from the world, reported in every summary)
+            or ``"stance_hip"`` (the HAT held through the loaded hips: self-balanced).
         hat_pitch_target_rad: HAT pitch target, rad (forward lean +).
         swing_extra_rad: (hip, knee, ankle) peak of the swing-clearance bump, rad.
         phase_reset: resynchronise the phase at each heel strike.
         balance_velocity_gain_rad_s_per_m: foot-placement gain on the swing hip, rad per m/s.
         balance_nominal_speed_m_s: COM speed at which foot placement adds nothing, m/s.
+        balance_position_gain_rad_per_m: foot-placement gain on the COM's forward distance
+            from the stance ankle, rad per m.
         cycle_s: gait cycle the targets are played at, s (None: the reference's own).
     """
 
@@ -98,6 +129,7 @@ class PDTrackingParameters:
     phase_reset: bool = True
     balance_velocity_gain_rad_s_per_m: float = 0.0
     balance_nominal_speed_m_s: float = 1.0
+    balance_position_gain_rad_per_m: float = 0.0
     cycle_s: float | None = None
 
     def __post_init__(self) -> None:
@@ -239,6 +271,7 @@ class PDTrackingController:
         self._p[_P.mode] = HAT_MODES.index(parameters.hat_mode)
         self._p[_P.extra : _P.balance] = parameters.swing_extra_rad
         self._loaded = {side: False for side in SIDES}
+        self._ankle_ids = [gait_model.model.getJointId(f"{side}_ankle") for side in SIDES]
 
     def reset(self, phase: float = 0.0) -> None:
         """Start the gait phase at ``phase`` (right leg, cycles) at t = 0."""
@@ -266,11 +299,20 @@ class PDTrackingController:
             self._p[_P.load] = fz_right / total if total > 1.0 else 0.0
             self._p[_P.load + 1] = fz_left / total if total > 1.0 else 0.0
         gain = params.balance_velocity_gain_rad_s_per_m
-        if gain:
+        position_gain = params.balance_position_gain_rad_per_m
+        if gain or position_gain:
             pin.centerOfMass(self._model, self._data, q, v)
             offset = gain * (self._com_velocity[0] - params.balance_nominal_speed_m_s)
+            com_x = self._data.com[0][0]  # centerOfMass also placed the joints (data.oMi)
             for s, side in enumerate(SIDES):
-                self._p[_P.balance + s] = 0.0 if self._loaded[side] else offset
+                stance = 1 - s  # the other foot; with both (or neither) loaded no leg swings
+                if self._loaded[side] or not self._loaded[SIDES[stance]]:
+                    self._p[_P.balance + s] = 0.0
+                    continue
+                self._p[_P.balance + s] = offset
+                if position_gain:
+                    ankle_x = self._data.oMi[self._ankle_ids[stance]].translation[0]
+                    self._p[_P.balance + s] += position_gain * (com_x - ankle_x)
 
     def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
         pd_torques(t, q, v, self._coeffs, self._p, out)

@@ -79,7 +79,7 @@ def run_comparison(
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
         normal_entry = {"model": str(normal_model.path), "gains": str(normal_gains or DEFAULT_GAINS),
                         **({"gains_completion": normal_completion} if normal_completion else {}),
-                        **walk_summary(result, metrics)}
+                        **walk_summary(result, metrics), "hat_mode": normal.hat_mode}
         write_json(out_dir / "normal" / "summary.json", normal_entry)
         done = 1
         tick(done)
@@ -104,6 +104,7 @@ def run_comparison(
                     "paper_ankle_mean_abs_diff_deg": (PAPER_ANKLE_MEAN_ABS_DIFF_DEG if
                                                       mechanisms()[prosthesis.knee].paper_figure else None),
                     **walk_summary(walk.result, walk.metrics),
+                    "hat_mode": normal.hat_mode,
                     "prosthesis": prosthesis.to_dict(),
                     **({"prosthesis_completion": completion} if completion else {}),
                 }
@@ -130,7 +131,14 @@ def run_comparison(
     return comparison
 
 
-TABLE_HEADER = ("walk", "knee diff (deg)", "paper", "ankle diff (deg)", "paper", "cycles", "fell")
+TABLE_HEADER = ("walk", "knee diff (deg)", "paper", "ankle diff (deg)", "paper", "cycles", "fell",
+                "world torque on HAT (N*m RMS)")
+RESIDUAL_NOTE = "residual: a torque from the world holds the HAT"
+
+
+def _label(label: str, entry: dict) -> str:
+    """A walk's row label, saying so when the world's residual torque held it up."""
+    return f"{label} ({RESIDUAL_NOTE})" if entry.get("hat_mode") == "residual" else label
 
 
 def comparison_rows(comparison: dict) -> list[tuple[str, ...]]:
@@ -140,16 +148,16 @@ def comparison_rows(comparison: dict) -> list[tuple[str, ...]]:
 
     normal = comparison["normal"]
     side = next((e["prosthetic_side"] for e in comparison["prostheses"].values()), "right")
-    rows = [("normal (PD tracking)", num(normal["mean_abs_error_deg"][f"{side}_knee"]), "",
+    rows = [(_label("normal (PD tracking)", normal), num(normal["mean_abs_error_deg"][f"{side}_knee"]), "",
              num(normal["mean_abs_error_deg"][f"{side}_ankle"]), "", str(normal["cycles_completed"]),
-             "yes" if normal["fell"] else "no")]
+             "yes" if normal["fell"] else "no", num(normal["residual_hat_rms_nm"]))]
     def paper(x):  # blank where the paper has no figure (a knee it did not study)
         return "" if x is None else num(x)
 
     for label, e in comparison["prostheses"].items():
-        rows.append((label, num(e["knee_mean_abs_diff_deg"]), paper(e["paper_knee_mean_abs_diff_deg"]),
+        rows.append((_label(label, e), num(e["knee_mean_abs_diff_deg"]), paper(e["paper_knee_mean_abs_diff_deg"]),
                      num(e["ankle_mean_abs_diff_deg"]), paper(e["paper_ankle_mean_abs_diff_deg"]),
-                     str(e["cycles_completed"]), "yes" if e["fell"] else "no"))
+                     str(e["cycles_completed"]), "yes" if e["fell"] else "no", num(e["residual_hat_rms_nm"])))
     return rows
 
 
