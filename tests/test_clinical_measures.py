@@ -1,0 +1,186 @@
+"""Clinical outcome measures on trajectories built by hand, where every answer is known analytically."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from amputee_gait.clinical_measures import (
+    compute_clinical_measures,
+    foot_point_positions,
+    mid_swing_minimum,
+    symmetry_index_pct,
+)
+from amputee_gait.events import GaitEvent
+from amputee_gait.simulation import SimulationResult
+
+STRIDE_S = 1.2
+SPEED_M_S = 1.1
+STANCE_FRACTION = 0.6
+N_STRIDES = 4
+DT_S = 1e-3
+
+
+def _planar_point(gm, q, side: str, local_xz) -> np.ndarray:
+    """World (x, z) of a point of ``side``'s foot by hand-written planar kinematics.
+
+    Independent of Pinocchio's kinematics: joint offsets are read from the model's
+    joint placements and rotations composed by hand with the clinical signs
+    (hip and ankle axes -y, knee and root pitch +y; a rotation by +a about +y
+    turns x towards -z).
+    """
+
+    def rot(a):  # rotation about +y, acting on (x, z)
+        return np.array([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]])
+
+    def offset(joint):
+        return gm.model.jointPlacements[gm.model.getJointId(joint)].translation[[0, 2]]
+
+    def angle(joint):
+        return q[gm.q_index(joint)]
+
+    p = np.array([angle("root_x"), angle("root_z")]) + offset("root_x") + offset("root_z") + offset("root_pitch")
+    r = rot(angle("root_pitch"))
+    for joint, sign in ((f"{side}_hip", -1.0), (f"{side}_knee", 1.0), (f"{side}_ankle", -1.0)):
+        p = p + r @ offset(joint)
+        r = r @ rot(sign * angle(joint))
+    return p + r @ np.asarray(local_xz)
+
+
+def _walk(gm, right_hip_offset_rad: float = 0.1, left_hip_offset_rad: float = -0.1) -> SimulationResult:
+    """A hand-built walk: hip moving forward at SPEED_M_S, each leg on a known curve.
+
+    Knee: 10 deg, with a raised-cosine bump to 80 deg centred at 75 % of the leg's
+    own cycle (in swing: stance is the first 60 %). Hip: angle ``offset + B cos(phi)``
+    under a torque ``-A sin(phi)``, so the hip work per stride is ``A B pi``.
+    """
+    t = np.arange(0.0, N_STRIDES * STRIDE_S + 1e-9, DT_S)
+    names = gm.joint_names
+    q = np.zeros((len(t), len(names)))
+    v = np.zeros_like(q)
+    tau = np.zeros_like(q)
+    w = 2.0 * math.pi / STRIDE_S
+    q[:, names.index("root_x")] = SPEED_M_S * t
+    q[:, names.index("root_z")] = 1.0
+    events = []
+    for side, shift, hip_offset in (("right", 0.0, right_hip_offset_rad), ("left", 0.5, left_hip_offset_rad)):
+        phase = (t / STRIDE_S - shift) % 1.0
+        # Knee: a raised-cosine bump of 70 deg centred at 75 % of the leg's cycle, 10 deg elsewhere.
+        bump = np.clip(1.0 - np.abs(phase - 0.75) / 0.2, 0.0, 1.0)
+        q[:, names.index(f"{side}_knee")] = math.radians(10.0) + math.radians(70.0) * 0.5 * (1 - np.cos(math.pi * bump))
+        # Flexed at its own heel strike, extended at the other's; the torque leads by a quarter cycle.
+        angle = w * (t - shift * STRIDE_S)
+        q[:, names.index(f"{side}_hip")] = hip_offset + 0.2 * np.cos(angle)
+        v[:, names.index(f"{side}_hip")] = -0.2 * w * np.sin(angle)
+        tau[:, names.index(f"{side}_hip")] = -30.0 * np.sin(angle)
+        for k in range(N_STRIDES + 1):
+            strike = (k + shift) * STRIDE_S
+            if strike <= t[-1]:
+                events.append(GaitEvent(strike, side, "heel_strike"))
+                events.append(GaitEvent(strike + STANCE_FRACTION * STRIDE_S, side, "toe_off"))
+    events.sort(key=lambda e: e.time_s)
+    return SimulationResult(t=t, q=q, v=v, tau=tau, grf=np.zeros((len(t), 2, 2)), joint_names=names, events=events)
+
+
+def _strides(result):
+    out = {}
+    for side in ("right", "left"):
+        strikes = [e.time_s for e in result.events if e.side == side and e.kind == "heel_strike"]
+        out[side] = list(zip(strikes[:-1], strikes[1:]))
+    return out
+
+
+def test_symmetry_index_is_robinsons():
+    assert symmetry_index_pct(1.1, 0.9) == pytest.approx(20.0)
+    assert symmetry_index_pct(0.9, 1.1) == pytest.approx(-20.0)
+    assert symmetry_index_pct(1.0, 1.0) == 0.0
+    assert math.isnan(symmetry_index_pct(0.0, 0.0))
+    assert math.isnan(symmetry_index_pct(math.nan, 1.0))
+
+
+def test_mid_swing_minimum_is_the_trough_between_the_two_toe_peaks():
+    s = np.linspace(0.0, 1.0, 201)
+    # Toe lifts to 8 cm at 20 %, dips to 1.5 cm at 55 %, rises to 10 cm at 85 %, drops at strike.
+    height = 0.015 + 0.065 * np.exp(-(((s - 0.2) / 0.1) ** 2)) + 0.085 * np.exp(-(((s - 0.85) / 0.08) ** 2))
+    trough = s[np.argmin(np.where((s > 0.2) & (s < 0.85), height, np.inf))]
+    assert trough == pytest.approx(0.55, abs=0.05)
+    assert mid_swing_minimum(height) == pytest.approx(height[np.argmin(np.where((s > 0.2) & (s < 0.85), height, 9))])
+    # A toe that rises monotonically has no trough: the lowest point of the middle half of swing.
+    rising = np.linspace(0.0, 0.1, 101)
+    assert mid_swing_minimum(rising) == pytest.approx(rising[25])
+
+
+def test_foot_points_agree_with_hand_written_planar_kinematics(gm):
+    rng = np.random.default_rng(3)
+    result = _walk(gm)
+    rows = rng.choice(len(result.t), size=20, replace=False)
+    result.q[rows, 2:] += rng.uniform(-0.5, 0.5, size=(20, result.q.shape[1] - 2))
+    for point in (0, 4):
+        world = foot_point_positions(result, gm, point)
+        for k in rows:
+            for s, side in enumerate(("right", "left")):
+                expected = _planar_point(gm, result.q[k], side, gm.contact_points_local[s, point, [0, 2]])
+                np.testing.assert_allclose(world[k, s], expected, atol=1e-12)
+
+
+def test_timing_distance_and_knee_measures_of_a_hand_built_walk(gm):
+    result = _walk(gm)
+    measures = compute_clinical_measures(result, gm, _strides(result), skip_strides=1)
+    assert measures.walking_speed_m_s == pytest.approx(SPEED_M_S, rel=1e-9)
+    assert measures.stride_length_m == pytest.approx(SPEED_M_S * STRIDE_S, rel=1e-9)
+    assert measures.cadence_steps_per_min == pytest.approx(120.0 / STRIDE_S, rel=1e-9)
+    for side in ("right", "left"):
+        assert measures.stance_time_s[side] == pytest.approx(STANCE_FRACTION * STRIDE_S, abs=1e-12)
+        assert measures.peak_swing_knee_flexion_deg[side] == pytest.approx(80.0, abs=1e-3)
+        assert measures.peak_swing_knee_flexion_timing_pct[side] == pytest.approx(75.0, abs=0.1)
+        assert measures.stance_knee_flexion_deg[side] == pytest.approx(10.0, abs=1e-9)
+        # Angle 0.2 cos(phi) under torque -30 sin(phi): net work A B pi per stride; positive work the same
+        # (power is 6 w sin^2 >= 0).
+        assert measures.hip_net_work_j[side] == pytest.approx(30.0 * 0.2 * math.pi, rel=1e-4)
+        assert measures.hip_positive_work_j[side] == pytest.approx(30.0 * 0.2 * math.pi, rel=1e-4)
+    assert measures.stance_time_symmetry_pct == pytest.approx(0.0, abs=1e-9)
+
+
+def test_step_lengths_follow_the_heels_and_their_asymmetry_shows(gm):
+    result = _walk(gm, right_hip_offset_rad=0.25, left_hip_offset_rad=-0.05)
+    measures = compute_clinical_measures(result, gm, _strides(result), skip_strides=1)
+    heel_local = gm.contact_points_local[0, 0, [0, 2]]
+    for side, other in (("right", "left"), ("left", "right")):
+        strike = [e.time_s for e in result.events if e.side == side and e.kind == "heel_strike"][1]
+        k = int(round(strike / DT_S))
+        expected = (_planar_point(gm, result.q[k], side, heel_local)[0]
+                    - _planar_point(gm, result.q[k], other, heel_local)[0])
+        assert measures.step_length_m[side] == pytest.approx(expected, abs=1e-6)
+    # The right hip is flexed further forward: the right step is the longer, SI > 0.
+    assert measures.step_length_m["right"] > measures.step_length_m["left"]
+    expected_si = symmetry_index_pct(measures.step_length_m["right"], measures.step_length_m["left"])
+    assert measures.step_length_symmetry_pct == pytest.approx(expected_si)
+    assert measures.step_length_symmetry_pct > 5.0
+
+
+def test_toe_clearance_is_the_toe_height_at_mid_swing(gm):
+    result = _walk(gm)
+    measures = compute_clinical_measures(result, gm, _strides(result), skip_strides=1)
+    toe = foot_point_positions(result, gm, 4)
+    for s, side in enumerate(("right", "left")):
+        strikes = [e.time_s for e in result.events if e.side == side and e.kind == "heel_strike"]
+        per_stride = []
+        for a, b in zip(strikes[1:-1], strikes[2:]):
+            swing = (result.t >= a + STANCE_FRACTION * STRIDE_S) & (result.t <= b)
+            per_stride.append(mid_swing_minimum(toe[swing, s, 1]))
+        assert measures.min_toe_clearance_m[side] == pytest.approx(np.mean(per_stride))
+    # Lifting the whole body by 5 cm lifts the clearance by exactly 5 cm.
+    lifted = _walk(gm)
+    lifted.q[:, gm.q_index("root_z")] += 0.05
+    lifted_measures = compute_clinical_measures(lifted, gm, _strides(lifted), skip_strides=1)
+    for side in ("right", "left"):
+        assert lifted_measures.min_toe_clearance_m[side] == pytest.approx(
+            measures.min_toe_clearance_m[side] + 0.05, abs=1e-12)
+
+
+def test_affected_side_must_be_a_side(gm):
+    result = _walk(gm)
+    with pytest.raises(ValueError, match="affected_side"):
+        compute_clinical_measures(result, gm, _strides(result), affected_side="middle")
