@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 import pytest
 
-from amputee_gait.clinical_measures import (
+from amputee_gait.dynamics.events import GaitEvent
+from amputee_gait.dynamics.simulation import SimulationResult
+from amputee_gait.gait.clinical_measures import (
     compute_clinical_measures,
     foot_point_positions,
     mid_swing_minimum,
     symmetry_index_pct,
 )
-from amputee_gait.events import GaitEvent
-from amputee_gait.simulation import SimulationResult
 
 STRIDE_S = 1.2
 SPEED_M_S = 1.1
@@ -88,7 +89,7 @@ def _strides(result):
     out = {}
     for side in ("right", "left"):
         strikes = [e.time_s for e in result.events if e.side == side and e.kind == "heel_strike"]
-        out[side] = list(zip(strikes[:-1], strikes[1:]))
+        out[side] = list(itertools.pairwise(strikes))
     return out
 
 
@@ -149,7 +150,7 @@ def test_step_lengths_follow_the_heels_and_their_asymmetry_shows(gm):
     heel_local = gm.contact_points_local[0, 0, [0, 2]]
     for side, other in (("right", "left"), ("left", "right")):
         strike = [e.time_s for e in result.events if e.side == side and e.kind == "heel_strike"][1]
-        k = int(round(strike / DT_S))
+        k = round(strike / DT_S)
         expected = (_planar_point(gm, result.q[k], side, heel_local)[0]
                     - _planar_point(gm, result.q[k], other, heel_local)[0])
         assert measures.step_length_m[side] == pytest.approx(expected, abs=1e-6)
@@ -167,7 +168,7 @@ def test_toe_clearance_is_the_toe_height_at_mid_swing(gm):
     for s, side in enumerate(("right", "left")):
         strikes = [e.time_s for e in result.events if e.side == side and e.kind == "heel_strike"]
         per_stride = []
-        for a, b in zip(strikes[1:-1], strikes[2:]):
+        for a, b in itertools.pairwise(strikes[1:]):
             swing = (result.t >= a + STANCE_FRACTION * STRIDE_S) & (result.t <= b)
             per_stride.append(mid_swing_minimum(toe[swing, s, 1]))
         assert measures.min_toe_clearance_m[side] == pytest.approx(np.mean(per_stride))

@@ -10,6 +10,7 @@ import pytest
 from amputee_gait.cli import main
 from amputee_gait.control.prosthesis import ProsthesisParameters
 from amputee_gait.model.prosthetic_model import load_prosthetic_model
+from amputee_gait.walking.comparison import clinical_rows, markdown_clinical
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -65,6 +66,15 @@ def test_compare_runs_a_urdf_variant_without_code_changes(variant, params_file, 
     assert (out / "normal" / "trajectory.npz").is_file()
     assert (out / "hydraulic_at_variant" / "trajectory.npz").is_file()
     assert "hydraulic@variant" in table and "5.9" in table
+    # The clinical measures of every walk, on its own prosthetic side, and in the README's table.
+    assert variant_entry["clinical"]["affected_side"] == "left"
+    assert entries["hydraulic@transfemoral"]["clinical"]["affected_side"] == "right"
+    for entry in (comparison["normal"], *entries.values()):
+        clinical = entry["clinical"]
+        assert clinical["walking_speed_m_s"] > 0.3 and clinical["cadence_steps_per_min"] > 30  # walked forward
+    rows = clinical_rows(comparison)
+    assert [row[0] for row in rows] == ["normal (PD tracking)", *entries]
+    assert len(markdown_clinical(comparison).splitlines()) == 2 + len(rows)
 
 
 def test_compare_refuses_a_normal_model_and_bad_files(params_file, tmp_path, capsys):

@@ -19,7 +19,14 @@ from pathlib import Path
 from . import __version__
 from .errors import ConfigError
 from .io import DATA_DIR, atomic_write_bytes
-from .walking.comparison import TABLE_HEADER, comparison_rows, format_comparison, run_comparison
+from .walking.comparison import (
+    CLINICAL_HEADER,
+    TABLE_HEADER,
+    clinical_rows,
+    comparison_rows,
+    format_comparison,
+    run_comparison,
+)
 from .walking.prosthesis_walk import SHIPPED_PROSTHESES
 
 # A wheel carries the top-level jobs/ inside the package; a source checkout reads it where it is.
@@ -72,6 +79,19 @@ def _table_html(comparison: dict) -> str:
         "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
         f"figures: knee {_paper_knee_figures(comparison)}; ankle "
         f"{comparison['paper']['ankle_mean_abs_diff_deg']:g}&deg;. {html.escape(_balance_sentence(comparison))}</p>"
+    )
+
+
+def _clinical_html(comparison: dict) -> str:
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in CLINICAL_HEADER)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>"
+                   for row in clinical_rows(comparison))
+    return (
+        f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+        "<p class=caption>Per stride, averaged over the strides after the first (definitions in the README and "
+        "in amputee_gait/gait/clinical_measures.py). P: the prosthetic side (right; for the normal walk the side "
+        "a prosthesis would replace), I: the intact side. SI: Robinson's symmetry index, P against I. Toe "
+        "clearance is the toe's height above the ground plane at its mid-swing minimum (negative: it scuffs).</p>"
     )
 
 
@@ -167,6 +187,7 @@ def reproduce(
 reproduced with amputee-gait {__version__}: {cycles} gait cycles per walk, {len(comparison['prostheses'])} prostheses,
 {elapsed:.0f} s.</p>
 <section><h2>Comparison with the paper</h2>{_table_html(comparison)}
+<h2>Clinical outcome measures</h2>{_clinical_html(comparison)}
 <pre>{html.escape(format_comparison(comparison))}</pre></section>
 <section><h2>Replay</h2><p><a href="{REPLAY_FILE}">Open the replay</a> (self-contained, offline: normal and each
 prosthesis side by side, prosthetic segments in grey, ground reaction forces as arrows).</p>

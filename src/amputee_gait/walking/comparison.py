@@ -15,6 +15,7 @@ from ..control.gains_file import DEFAULT_GAINS, load_gains_file
 from ..control.knees.registry import mechanisms
 from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.trajectory_file import save_trajectory
+from ..gait.clinical_measures import compute_clinical_measures
 from ..gait.metrics import compute_metrics
 from ..gait.reference import load_reference
 from ..gait.walk_summary import walk_summary
@@ -79,7 +80,8 @@ def run_comparison(
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
         normal_entry = {"model": str(normal_model.path), "gains": str(normal_gains or DEFAULT_GAINS),
                         **({"gains_completion": normal_completion} if normal_completion else {}),
-                        **walk_summary(result, metrics), "hat_mode": normal.hat_mode}
+                        **walk_summary(result, metrics), "hat_mode": normal.hat_mode,
+                        "clinical": compute_clinical_measures(result, normal_model, metrics.strides).to_dict()}
         write_json(out_dir / "normal" / "summary.json", normal_entry)
         done = 1
         tick(done)
@@ -105,6 +107,8 @@ def run_comparison(
                                                       mechanisms()[prosthesis.knee].paper_figure else None),
                     **walk_summary(walk.result, walk.metrics),
                     "hat_mode": normal.hat_mode,
+                    "clinical": compute_clinical_measures(walk.result, gait_model, walk.metrics.strides,
+                                                          affected_side=side).to_dict(),
                     "prosthesis": prosthesis.to_dict(),
                     **({"prosthesis_completion": completion} if completion else {}),
                 }
@@ -159,6 +163,43 @@ def comparison_rows(comparison: dict) -> list[tuple[str, ...]]:
                      num(e["ankle_mean_abs_diff_deg"]), paper(e["paper_ankle_mean_abs_diff_deg"]),
                      str(e["cycles_completed"]), "yes" if e["fell"] else "no", num(e["residual_hat_rms_nm"])))
     return rows
+
+
+CLINICAL_HEADER = ("walk", "speed (m/s)", "cadence (steps/min)", "stride (m)", "step SI (%)", "stance SI (%)",
+                   "toe clearance P/I (mm)", "swing knee peak P (deg @ %)", "stance knee P (deg)",
+                   "hip work P/I (J)")
+
+
+def clinical_rows(comparison: dict) -> list[tuple[str, ...]]:
+    """The clinical measures (``gait.clinical_measures``) as table rows, normal first; P prosthetic, I intact."""
+    walks = {"normal (PD tracking)": comparison["normal"], **comparison["prostheses"]}
+    rows = []
+    for label, entry in walks.items():
+        c = entry["clinical"]
+        p = c["affected_side"]
+        i = "left" if p == "right" else "right"
+        rows.append((
+            label, format_number(c["walking_speed_m_s"], ".2f"), format_number(c["cadence_steps_per_min"], ".0f"),
+            format_number(c["stride_length_m"], ".2f"), format_number(c["step_length_symmetry_pct"], ".1f"),
+            format_number(c["stance_time_symmetry_pct"], ".1f"),
+            (f"{format_number(_mm(c['min_toe_clearance_m'][p]), '.0f')}/"
+             f"{format_number(_mm(c['min_toe_clearance_m'][i]), '.0f')}"),
+            (f"{format_number(c['peak_swing_knee_flexion_deg'][p], '.0f')} @ "
+             f"{format_number(c['peak_swing_knee_flexion_timing_pct'][p], '.0f')}"),
+            format_number(c["stance_knee_flexion_deg"][p], ".0f"),
+            f"{format_number(c['hip_net_work_j'][p], '.0f')}/{format_number(c['hip_net_work_j'][i], '.0f')}",
+        ))
+    return rows
+
+
+def _mm(metres):
+    return None if metres is None else 1e3 * metres
+
+
+def markdown_clinical(comparison: dict) -> str:
+    """The clinical measures as a Markdown table (the README's)."""
+    rows = [CLINICAL_HEADER, ("---",) * len(CLINICAL_HEADER), *clinical_rows(comparison)]
+    return "\n".join("| " + " | ".join(row) + " |" for row in rows)
 
 
 def format_comparison(comparison: dict) -> str:

@@ -11,6 +11,7 @@ from .. import __version__
 from ..control.gains_file import DEFAULT_GAINS, load_gains_file
 from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.trajectory_file import save_trajectory
+from ..gait.clinical_measures import compute_clinical_measures
 from ..gait.metrics import compute_metrics
 from ..gait.reference import load_reference
 from ..gait.walk_summary import walk_summary
@@ -46,6 +47,7 @@ def run_normal_walk(
         **walk_summary(result, metrics),
         "cycles_requested": cycles,
         "hat_mode": parameters.hat_mode,
+        "clinical": compute_clinical_measures(result, gait_model, metrics.strides).to_dict(),
         "model": str(gait_model.path),
         "reference": ref.name,
         "gains": str(gains or DEFAULT_GAINS),

@@ -36,9 +36,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .model import GaitModel
-from .simulation import SimulationResult
-from .urdf_builder import SIDES
+from ..conventions import SIDES
+from ..dynamics.simulation import SimulationResult
+from ..model.gait_model import GaitModel
 
 HEEL_POINT, TOE_POINT = 0, 4
 
