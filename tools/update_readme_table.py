@@ -1,10 +1,9 @@
-"""Maintainers: put the comparison table of a study into the README, as ``markdown_comparison`` writes it.
+"""Maintainers: put the comparison and clinical tables of a study into the README, as ``markdown_comparison`` and ``markdown_clinical`` write them.
 
     amputee-gait reproduce --out out && python tools/update_readme_table.py out/comparison.json
 
-The README's table of results is the one under "## The study on the shipped
-defaults" (from its ``| walk |`` header to the first blank line); nothing else
-changes. Run it after shipping new gains or prostheses, and commit the README.
+Each table is found by its header row (``TABLE_HEADER``, ``CLINICAL_HEADER``)
+and replaced up to the first blank line after it; nothing else changes. Run it after shipping new gains or prostheses, and commit the README.
 """
 
 from __future__ import annotations
@@ -14,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from amputee_gait.walking.comparison import TABLE_HEADER, markdown_comparison
+from amputee_gait.walking.comparison import CLINICAL_HEADER, TABLE_HEADER, markdown_clinical, markdown_comparison
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -23,15 +22,18 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("comparison", type=Path, help="comparison.json of `amputee-gait reproduce` or `compare`")
     args = parser.parse_args(argv)
-    table = markdown_comparison(json.loads(args.comparison.read_text(encoding="utf-8")))
+    comparison = json.loads(args.comparison.read_text(encoding="utf-8"))
     text = README.read_text(encoding="utf-8")
-    start = text.find("| " + " | ".join(TABLE_HEADER) + " |")
-    if start < 0:
-        print(f"error: {README} has no table with the header {TABLE_HEADER}", file=sys.stderr)
-        return 2
-    end = text.find("\n\n", start)
-    README.write_text(text[:start] + table + text[end:], encoding="utf-8")
-    print(f"updated the table in {README}")
+    for header, table in ((TABLE_HEADER, markdown_comparison(comparison)),
+                          (CLINICAL_HEADER, markdown_clinical(comparison))):
+        start = text.find("| " + " | ".join(header) + " |")
+        if start < 0:
+            print(f"error: {README} has no table with the header {header}", file=sys.stderr)
+            return 2
+        end = text.find("\n\n", start)
+        text = text[:start] + table + text[end:]
+    README.write_text(text, encoding="utf-8")
+    print(f"updated the tables in {README}")
     return 0
 
 
