@@ -69,12 +69,15 @@ def _figure_block(title: str, paths: list[Path], out_dir: Path, caption: str = "
     return f"<section><h2>{html.escape(title)}</h2>{images}{note}</section>"
 
 
+def _html_table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows)
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
 def _table_html(comparison: dict) -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in TABLE_HEADER)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>"
-                   for row in comparison_rows(comparison))
     return (
-        f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+        _html_table(TABLE_HEADER, comparison_rows(comparison)) +
         "<p class=caption>Mean absolute difference of the (prosthetic) knee flexion and ankle angle from "
         "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
         f"figures: knee {_paper_knee_figures(comparison)}; ankle "
@@ -83,11 +86,8 @@ def _table_html(comparison: dict) -> str:
 
 
 def _clinical_html(comparison: dict) -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in CLINICAL_HEADER)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>"
-                   for row in clinical_rows(comparison))
     return (
-        f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+        _html_table(CLINICAL_HEADER, clinical_rows(comparison)) +
         "<p class=caption>Per stride, averaged over the strides after the first (definitions in the README and "
         "in amputee_gait/gait/clinical_measures.py). P: the prosthetic side (right; for the normal walk the side "
         "a prosthesis would replace), I: the intact side. SI: Robinson's symmetry index, P against I. Toe "
