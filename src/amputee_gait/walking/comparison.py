@@ -54,7 +54,7 @@ def run_comparison(
 
     Args:
         models: prosthetic URDFs (default: the shipped ``transfemoral``).
-        prostheses: prosthesis parameter files (default: the three shipped optimised ones).
+        prostheses: prosthesis parameter files (default: every shipped optimised design).
         cycles: gait cycles per walk.
         intact: how the intact joints are driven (``pd`` or ``replay``).
         normal_gains: the normal walk's gains file, also driving the amputees'
