@@ -131,11 +131,15 @@ class DaskMap(_Closing):
             raise ConfigError(f"--scheduler {address}: cannot connect to a Dask scheduler there ({exc})") from None
         self.address = address
         self.description = f"Dask scheduler {address}"
-        # The client logs a lost scheduler as an ERROR with a traceback; this map reports it itself, in one
-        # line (SchedulerLostError), so the client's own report is kept out of the user's terminal.
-        self._client_logger = logging.getLogger("distributed.client")
-        self._client_log_level = self._client_logger.level
-        self._client_logger.setLevel(logging.CRITICAL)
+        # The client logs a lost scheduler as an ERROR with a traceback, and its batched comm logs the closed
+        # connection at INFO with another (seen in CI); this map reports a lost scheduler itself, in one line
+        # (SchedulerLostError), and an evaluation's failure through its future, so the client-side chatter is
+        # kept out of the user's terminal while the map lives.
+        self._quiet_loggers = {name: logging.getLogger(name) for name in ("distributed", "distributed.client",
+                                                                           "distributed.batched")}
+        self._log_levels = {name: logger.level for name, logger in self._quiet_loggers.items()}
+        for logger in self._quiet_loggers.values():
+            logger.setLevel(logging.CRITICAL)
 
     def imap_unordered(self, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
         from distributed import as_completed
@@ -165,15 +169,20 @@ class DaskMap(_Closing):
         return isinstance(exc, (FutureCancelledError, CommClosedError)) or self._client.status != "running"
 
     def close(self) -> None:
+        lost = self._lost(None)
         try:
-            if self._lost(None):  # closing would wait for the scheduler that is gone: nothing is left to release
+            if lost:  # closing would wait for the scheduler that is gone: nothing is left to release
                 self._client.close(timeout=1)
             else:
                 self._client.close()
         except (OSError, TimeoutError):
             pass
         finally:
-            self._client_logger.setLevel(self._client_log_level)
+            # After a lost scheduler the client's background comm still reports the closed connection, with a
+            # traceback, once close() has returned: the loggers stay quiet for the rest of the process then.
+            if not lost:
+                for name, logger in self._quiet_loggers.items():
+                    logger.setLevel(self._log_levels[name])
 
 
 def open_map(workers: int = 1, scheduler: str | None = None) -> SerialMap | ProcessPoolMap | DaskMap:
