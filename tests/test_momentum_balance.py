@@ -31,7 +31,7 @@ import pinocchio as pin
 import pytest
 
 from amputee_gait.control.amputee import AmputeeController
-from amputee_gait.control.gains_file import DEFAULT_GAINS, SELF_BALANCED_GAINS, load_gains
+from amputee_gait.control.gains_file import DEFAULT_GAINS, RESIDUAL_GAINS, load_gains
 from amputee_gait.control.pd_tracking import PDTrackingController, PDTrackingParameters
 from amputee_gait.dynamics.events import GaitEventDetector
 from amputee_gait.dynamics.simulation import Simulator
@@ -108,13 +108,13 @@ def momentum_balance_violation(gm, ref, controller, hat_pitch_rad: float):
 
 @pytest.fixture(scope="module")
 def default_parameters():
-    """The shipped self-balanced walker's parameters."""
-    return load_gains(SELF_BALANCED_GAINS)
+    """The shipped default walker's parameters: self-balanced."""
+    return load_gains(DEFAULT_GAINS)
 
 
-def test_the_self_balanced_gains_hold_the_hat_through_the_hips_and_the_default_says_it_does_not(default_parameters):
+def test_the_default_gains_hold_the_hat_through_the_hips_and_the_residual_ones_say_they_do_not(default_parameters):
     assert default_parameters.hat_mode == "stance_hip"
-    assert load_gains(DEFAULT_GAINS).hat_mode == PDTrackingParameters().hat_mode == "residual"
+    assert load_gains(RESIDUAL_GAINS).hat_mode == PDTrackingParameters().hat_mode == "residual"
 
 
 def test_momentum_balance_holds_for_the_self_balanced_walker(gm, ref, default_parameters):

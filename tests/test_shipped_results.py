@@ -18,7 +18,7 @@ from amputee_gait.report import JOBS_DIR
 
 SHIPPED = [
     ("normal.toml", "default_gains_result.json"),
-    ("normal_self_balanced.toml", "self_balanced_gains_result.json"),
+    ("normal_residual.toml", "residual_gains_result.json"),
     *[(f"prosthesis_{knee}.toml", f"prosthesis_{knee}_result.json") for knee in ("hydraulic", "elastic", "friction", "mpk")],
 ]
 

@@ -13,6 +13,16 @@ as in the normal walk, in one of two ways (``intact``):
 
 The prosthetic knee and ankle get only their passive torques
 (:class:`~amputee_gait.control.prosthesis.ProsthesisController`).
+
+**The amputee's adaptation** (:func:`adapted`, fields ``amputee_*`` of the
+prosthesis parameters, all neutral by default): the prosthetic side's hip gains
+and the HAT's attitude gains scaled, and the foot-placement gains set. Without
+it the self-balanced walker cannot walk on any passive knee: under RK4 at 5e-4 s,
+695 designs of the hydraulic knee on the normal gains (differential evolution)
+all fell within 5.7 s, the prosthetic knee flexing through its stance and the
+swing hip, at the normal walk's 599 N*m/rad, too weak to bring the passive leg
+forward. Transfemoral amputees do walk that way: the prosthetic side's hip does
+most of the limb's work (Seroussi et al. 1996, Arch Phys Med Rehabil 77:1209).
 """
 
 from __future__ import annotations
@@ -43,6 +53,23 @@ def without_prosthetic_actuators(parameters: PDTrackingParameters, side: str) ->
             tuple(0.0 if i in removed else c for i, c in enumerate(gains.damping_nm_s_per_rad)),
         ),
     )
+
+
+def adapted(normal: PDTrackingParameters, prosthesis: ProsthesisParameters, side: str) -> PDTrackingParameters:
+    """The normal walk's controller as the amputee adapts it (the ``amputee_*`` prosthesis fields)."""
+    scale = [1.0] * len(ACTUATED), [1.0] * len(ACTUATED)
+    hip = ACTUATED.index(f"{side}_hip")
+    scale[0][hip], scale[1][hip] = prosthesis.amputee_hip_stiffness_scale, prosthesis.amputee_hip_damping_scale
+    hat = ACTUATED.index("hat")
+    scale[0][hat] = scale[1][hat] = prosthesis.amputee_hat_gain_scale
+    gains = PDGains(tuple(k * s for k, s in zip(normal.gains.stiffness_nm_per_rad, scale[0], strict=True)),
+                    tuple(c * s for c, s in zip(normal.gains.damping_nm_s_per_rad, scale[1], strict=True)))
+    balance = {}
+    if prosthesis.amputee_balance_velocity_gain_rad_s_per_m is not None:
+        balance["balance_velocity_gain_rad_s_per_m"] = prosthesis.amputee_balance_velocity_gain_rad_s_per_m
+    if prosthesis.amputee_balance_position_gain_rad_per_m is not None:
+        balance["balance_position_gain_rad_per_m"] = prosthesis.amputee_balance_position_gain_rad_per_m
+    return replace(normal, gains=gains, **balance)
 
 
 @dataclass(frozen=True)

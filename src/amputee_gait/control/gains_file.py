@@ -9,9 +9,11 @@ from ..parameter_fields import read_parameter_file
 from .parameter_declarations import CONTROLLER_FIELDS
 from .pd_tracking import PDTrackingParameters
 
+# The self-balanced walker (hat_mode "stance_hip": no torque from the world), fitted by jobs/normal.toml.
 DEFAULT_GAINS = DATA_DIR / "default_gains.json"
-# The self-balanced walker (hat_mode "stance_hip": no torque from the world), fitted by jobs/normal_self_balanced.toml.
-SELF_BALANCED_GAINS = DATA_DIR / "self_balanced_gains.json"
+# The residual-supported walker (hat_mode "residual": the HAT held by the world), fitted by
+# jobs/normal_residual.toml, for comparison.
+RESIDUAL_GAINS = DATA_DIR / "residual_gains.json"
 
 
 def load_gains(path: Path | None = None) -> PDTrackingParameters:
@@ -25,13 +27,13 @@ def load_gains_file(path: Path | None = None) -> tuple[PDTrackingParameters, dic
     A gains file is JSON with a ``controller`` object as written by
     :meth:`PDTrackingParameters.to_dict`, every field present, and optionally
     ``provenance``. A file that gives only some fields must say which gains file
-    it completes: ``"extends": "default"`` (the shipped gains) or a path
-    relative to it.
+    it completes: ``"extends": "default"`` (the shipped gains), ``"residual"`` (the
+    shipped residual-supported gains) or a path relative to it.
     """
     path = Path(path) if path is not None else DEFAULT_GAINS
     values, completion = read_parameter_file(
         path, "controller", CONTROLLER_FIELDS, "gains", lambda p: read_json(p, "gains"),
-        other_keys=("provenance",), shipped={"default": DEFAULT_GAINS},
+        other_keys=("provenance",), shipped={"default": DEFAULT_GAINS, "residual": RESIDUAL_GAINS},
     )
     return PDTrackingParameters.from_dict(values, source=f"gains file {path}"), completion
 

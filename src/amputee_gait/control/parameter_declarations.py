@@ -73,4 +73,16 @@ PROSTHESIS_FIELDS = (
     Field("stance_on_n", "prosthetic foot vertical GRF that starts stance", unit="N", minimum=0.0, maximum=5000.0),
     Field("stance_off_n", "prosthetic foot vertical GRF that ends stance (below stance_on_n)", unit="N",
           minimum=0.0, maximum=5000.0),
+    # The amputee's own adaptation to the device (not the device's): applied to the normal walk's controller.
+    Field("amputee_hip_stiffness_scale", "the prosthetic side's hip stiffness K is the normal walk's times this",
+          minimum=0.1, maximum=20.0, required=False, default=1.0),
+    Field("amputee_hip_damping_scale", "the prosthetic side's hip damping C is the normal walk's times this",
+          minimum=0.1, maximum=20.0, required=False, default=1.0),
+    Field("amputee_hat_gain_scale", "the HAT attitude's K and C are the normal walk's times this",
+          minimum=0.1, maximum=10.0, required=False, default=1.0),
+    Field("amputee_balance_velocity_gain_rad_s_per_m", "foot-placement gain on the COM speed (null: the normal "
+          "walk's)", unit="rad*s/m", minimum=-1.0, maximum=1.0, nullable=True, required=False, default=None),
+    Field("amputee_balance_position_gain_rad_per_m", "foot-placement gain on the COM's distance ahead of the "
+          "stance ankle (null: the normal walk's)", unit="rad/m", minimum=-5.0, maximum=5.0, nullable=True,
+          required=False, default=None),
 )

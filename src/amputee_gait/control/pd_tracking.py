@@ -27,8 +27,8 @@ documented parameters of :class:`PDTrackingParameters`:
   proportion to each foot's vertical load (the hips' torques then sum to the
   HAT torque), which is physically consistent but much harder to balance.
 
-**Why the self-balanced walker (``data/self_balanced_gains.json``, fitted by
-``jobs/normal_self_balanced.toml``) is stance_hip + phase reset + foot placement
+**Why the default, self-balanced walker (``data/default_gains.json``, fitted by
+``jobs/normal.toml``) is stance_hip + phase reset + foot placement
 on COM velocity and position.** Measured with ``jobs/normal.toml``'s search (20 cycles scored,
 linearly implicit integrator at 2e-3 s), each walk 20 cycles:
 

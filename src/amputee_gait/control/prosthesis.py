@@ -46,6 +46,12 @@ class ProsthesisParameters:
         ankle_damping_stance_nm_s_per_rad, ankle_damping_swing_nm_s_per_rad: ankle damper.
         ankle_rest_rad: the ankle spring's rest angle (dorsiflexion +).
         stance_on_n, stance_off_n: prosthetic foot vertical GRF that starts / ends stance, N.
+        amputee_hip_stiffness_scale, amputee_hip_damping_scale: the amputee's adaptation,
+            not the device's: the prosthetic side's hip K and C are the normal walk's times
+            these (a passive leg is swung and its knee held extended from the hip).
+        amputee_hat_gain_scale: the HAT attitude's K and C are the normal walk's times this.
+        amputee_balance_velocity_gain_rad_s_per_m, amputee_balance_position_gain_rad_per_m:
+            the amputee's foot-placement gains (None: the normal walk's).
     """
 
     knee: str = "hydraulic"
@@ -64,6 +70,11 @@ class ProsthesisParameters:
     ankle_rest_rad: float = 0.0
     stance_on_n: float = 50.0
     stance_off_n: float = 20.0
+    amputee_hip_stiffness_scale: float = 1.0
+    amputee_hip_damping_scale: float = 1.0
+    amputee_hat_gain_scale: float = 1.0
+    amputee_balance_velocity_gain_rad_s_per_m: float | None = None
+    amputee_balance_position_gain_rad_per_m: float | None = None
     knee_settings: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:

@@ -15,6 +15,7 @@ Job sections::
     knee_weight = 1.0             # mean |prosthetic knee - normal|, deg
     ankle_weight = 1.0            # mean |prosthetic ankle - normal|, deg
     fall_penalty_deg = 100.0
+    variability_weight = 0.0      # x the largest stride-to-stride variability of a leg joint, deg per deg
     [simulation]
     cycles = 6
     integrator = "rk4"                 # default (prosthesis_walk.DEFAULT_INTEGRATOR); see integration_settings.py
@@ -110,11 +111,16 @@ class ProsthesisCostWeights:
     Attributes:
         knee_weight, ankle_weight: of the prosthetic knee's and ankle's mean |difference|, per deg.
         fall_penalty_deg: P, the penalty of a fall at t = 0, deg.
+        variability_weight: of the largest stride-to-stride variability of a leg joint
+            (:attr:`~amputee_gait.gait.metrics.GaitMetrics.stride_variability_deg`), deg per
+            deg. A walk that has not settled on a limit cycle changes its figures when the
+            integration step does; this makes the search prefer designs that have settled.
     """
 
     knee_weight: float = 1.0
     ankle_weight: float = 1.0
     fall_penalty_deg: float = 100.0
+    variability_weight: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -159,14 +165,17 @@ class ProsthesisDesignProblem:
         used = [(w, e) for w, e in terms if w > 0 and math.isfinite(e)]
         difference = (sum(w * e for w, e in used) / sum(w for w, _ in used)) if used else self.weights.fall_penalty_deg
         penalty = fall_penalty(walk.result, walk.metrics, self.cycles, cycle_s, self.weights.fall_penalty_deg)
+        variability = [v for v in walk.metrics.stride_variability_deg.values() if math.isfinite(v)]
+        unsettled = self.weights.variability_weight * max(variability, default=0.0)
         metrics = {
             "difference_deg": difference,
             "fall_penalty_deg": penalty,
+            "variability_penalty_deg": unsettled,
             "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
             "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
             **walk_summary(walk.result, walk.metrics),
         }
-        return Evaluation(cost=float(difference + penalty), metrics=metrics)
+        return Evaluation(cost=float(difference + penalty + unsettled), metrics=metrics)
 
     def to_dict(self) -> dict:
         return {
@@ -175,7 +184,8 @@ class ProsthesisDesignProblem:
             "prosthesis": dict(self.fixed),
             "parameters": {"free": free_to_dict(self.free)},
             "cost": {"knee_weight": self.weights.knee_weight, "ankle_weight": self.weights.ankle_weight,
-                     "fall_penalty_deg": self.weights.fall_penalty_deg},
+                     "fall_penalty_deg": self.weights.fall_penalty_deg,
+                     "variability_weight": self.weights.variability_weight},
             "simulation": {"cycles": self.cycles, "integrator": self.integrator, "dt_s": self.dt_s},
         }
 
@@ -256,6 +266,7 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         knee_weight=cost.number("knee_weight", d.knee_weight, minimum=0.0),
         ankle_weight=cost.number("ankle_weight", d.ankle_weight, minimum=0.0),
         fall_penalty_deg=cost.number("fall_penalty_deg", d.fall_penalty_deg, positive=True),
+        variability_weight=cost.number("variability_weight", d.variability_weight, minimum=0.0),
     )
     cost.finish()
     if weights.knee_weight == weights.ankle_weight == 0.0:

@@ -21,7 +21,7 @@ from ..control.knees.registry import mechanisms
 from ..control.parameter_declarations import PROSTHESIS_FIELDS
 from ..control.pd_tracking import PDTrackingParameters
 from ..control.prosthesis import ProsthesisParameters
-from ..conventions import LEG_JOINTS
+from ..conventions import LEG_JOINTS, SIDES
 from ..dynamics.integrators import LINEARLY_IMPLICIT, RK4
 from ..dynamics.simulation import SimulationResult
 from ..errors import ConfigError
@@ -119,8 +119,18 @@ def simulate_prosthesis(
                                    torque_profile=profile)
     options = walk_options(cycles, normal.cycle_s or reference.cycle_s, dt_s, integrator)
     result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
-                                      progress=progress)
+                                      progress=progress, joints_at_rest=prosthetic_start(prosthesis, side))
     return ProsthesisWalk(result, compute_metrics(result, reference, gait_model.total_mass_kg), side)
+
+
+def prosthetic_start(prosthesis: ProsthesisParameters, side: str) -> dict[str, float]:
+    """The prosthetic joints that do not start at the reference: ``initial_state``'s ``joints_at_rest``.
+
+    The walk starts at right heel strike. A passive knee strikes the ground
+    extended, on its stop; started at the reference's loading-response flexion
+    rate it would buckle through its first stance.
+    """
+    return {f"{side}_knee": prosthesis.stop_rad} if side == SIDES[0] else {}
 
 
 def load_prosthesis_parameters(path: Path) -> tuple[ProsthesisParameters, dict]:

@@ -7,14 +7,14 @@ from pathlib import Path
 
 from .. import __version__
 from ..control.amputee import AmputeeController
-from ..control.gains_file import SELF_BALANCED_GAINS, load_gains
+from ..control.gains_file import DEFAULT_GAINS, load_gains
 from ..control.pd_tracking import PDTrackingController
 from ..gait.reference import load_reference
 from ..io import write_json
 from ..model.gait_model import load_model
 from ..model.prosthetic_model import load_prosthetic_model
 from .prosthesis_walk import DEFAULT_INTEGRATOR as PROSTHESIS_INTEGRATOR
-from .prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
+from .prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters, prosthetic_start
 from .push import PUSH_NOTE, PushTestSettings, push_test
 from .runs import format_number, progress_bar
 
@@ -29,11 +29,11 @@ def run_push_study(
 ) -> dict:
     """Push-test the normal walk and the amputee walk with each prosthesis; write ``push.json``.
 
-    The default gains are the self-balanced walker's: a walk held up by a residual
-    torque from the world would shrug off any push.
+    The default gains are the self-balanced walker's (a walk held up by a residual
+    torque from the world would shrug off any push).
     """
     reference = load_reference()
-    normal = load_gains(normal_gains or SELF_BALANCED_GAINS)
+    normal = load_gains(normal_gains or DEFAULT_GAINS)
     cycle_s = normal.cycle_s or reference.cycle_s
     settings.check_fits(cycle_s)
     files = prostheses or list(SHIPPED_PROSTHESES.values())
@@ -56,13 +56,13 @@ def run_push_study(
                 "prosthesis_file": str(path),
                 "hat_mode": normal.hat_mode,
                 **push_test(prosthetic_model, reference, make, normal.hat_pitch_target_rad, cycle_s, settings,
-                            PROSTHESIS_INTEGRATOR),
+                            PROSTHESIS_INTEGRATOR, prosthetic_start(prosthesis, side)),
             }
             tick(2 + i)
     document = {
         "note": PUSH_NOTE,
         "settings": asdict(settings),
-        "gains": str(normal_gains or SELF_BALANCED_GAINS),
+        "gains": str(normal_gains or DEFAULT_GAINS),
         "walks": walks,
         "amputee_gait_version": __version__,
     }

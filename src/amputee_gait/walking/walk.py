@@ -68,8 +68,12 @@ def initial_state(
     reference: GaitReference,
     hat_pitch_rad: float = 0.0,
     start: str = "stance_foot_fixed",
+    joints_at_rest: dict[str, float] | None = None,
 ):
     """State at right heel strike: the lowest contact point touches the ground (z = 0).
+
+    ``joints_at_rest``: joints that start at these angles (rad) with zero rate
+    instead of the reference's, e.g. a prosthetic knee on its extension stop.
 
     Returns:
         (q0, v0) in Pinocchio's order.
@@ -79,6 +83,8 @@ def initial_state(
     model = gait_model.model
     data = model.createData()
     q, v = reference_joint_state(gait_model, reference)
+    for joint, angle_rad in (joints_at_rest or {}).items():
+        q[gait_model.q_index(joint)], v[gait_model.q_index(joint)] = angle_rad, 0.0
     q[gait_model.q_index("root_pitch")] = hat_pitch_rad
     pin.framesForwardKinematics(model, data, q)
     lowest = min(
@@ -123,9 +129,10 @@ def simulate_with_controller(
     contact: ContactParameters | None = None,
     start: str = "stance_foot_fixed",
     progress=None,
+    joints_at_rest: dict[str, float] | None = None,
 ) -> SimulationResult:
     """Simulate any controller with a ``reset(phase)`` from the reference pose at right heel strike."""
     controller.reset(0.0)
-    q0, v0 = initial_state(gait_model, reference, hat_pitch_rad, start)
+    q0, v0 = initial_state(gait_model, reference, hat_pitch_rad, start, joints_at_rest)
     simulator = Simulator(gait_model, controller, contact)
     return simulator.run(q0, v0, options, initially_loaded={"left": True}, progress=progress)
