@@ -124,3 +124,15 @@ def test_a_tiny_design_job_runs_and_compare_reads_its_result(tmp_path, capsys):
     assert entry["prosthesis"] == design["prosthesis"]
     assert math.isfinite(entry["knee_mean_abs_diff_deg"])
     assert entry["knee_mean_abs_diff_deg"] == pytest.approx(m["knee_mean_abs_diff_deg"], abs=1e-9)
+
+
+def test_the_variability_term_adds_its_weight_times_the_largest_joint_variability(tmp_path):
+    plain = load_job(_job(tmp_path, TINY_JOB.replace("cycles = 2", "cycles = 4"))).problem
+    weighted = load_job(_job(tmp_path, TINY_JOB.replace("cycles = 2", "cycles = 4").replace(
+        "[simulation]", "[cost]\nvariability_weight = 2.5\n[simulation]"), "weighted.toml")).problem
+    x = [(p.low + p.high) / 2 for p in plain.free]
+    a, b = plain.evaluate(x), weighted.evaluate(x)
+    variability = [v for v in a.metrics["stride_variability_deg"].values() if v is not None and math.isfinite(v)]
+    assert variability and max(variability) > 0.0  # 4 cycles: 2 analysed strides per side to compare
+    assert a.metrics["variability_penalty_deg"] == 0.0
+    assert b.cost - a.cost == pytest.approx(2.5 * max(variability), rel=1e-12)

@@ -10,17 +10,19 @@ import pinocchio as pin
 import pytest
 
 from amputee_gait.cli import main as cli_main
-from amputee_gait.control.amputee import AmputeeController
+from amputee_gait.control.amputee import AmputeeController, adapted
 from amputee_gait.control.gains_file import load_gains
 from amputee_gait.control.knees.geometry import KneeGeometry, damper_length, damper_length_from_frames, spring_length
 from amputee_gait.control.knees.registry import mechanisms
+from amputee_gait.control.parameter_declarations import ACTUATED
 from amputee_gait.control.prosthesis import ProsthesisParameters, StanceSwitch
 from amputee_gait.dynamics.simulation import SimulationOptions, Simulator
 from amputee_gait.errors import ConfigError, ModelError
 from amputee_gait.gait.reference import load_reference
 from amputee_gait.model.prosthesis_urdf import ProsthesisGeometry
 from amputee_gait.model.prosthetic_model import load_prosthetic_model
-from amputee_gait.walking.walk import simulate_with_controller
+from amputee_gait.walking.prosthesis_walk import prosthetic_start
+from amputee_gait.walking.walk import initial_state, simulate_with_controller
 
 ROOT = Path(__file__).resolve().parents[1]
 THETAS = np.radians(np.linspace(-5.0, 80.0, 18))
@@ -235,3 +237,54 @@ def test_extension_stop_limits_hyperextension(amputee_walks, prosthetic):
     for result, params in amputee_walks.values():
         knee = result.q[:, result.column(f"{side}_knee")]
         assert knee.min() > params.stop_rad - math.radians(3.0)
+
+
+def test_the_amputee_adaptation_scales_the_prosthetic_hip_and_the_hat_only():
+    normal = load_gains()
+    assert adapted(normal, ProsthesisParameters(), "right") == normal  # neutral by default
+    adaptation = ProsthesisParameters(amputee_hip_stiffness_scale=3.0, amputee_hip_damping_scale=2.0,
+                                      amputee_hat_gain_scale=0.5, amputee_balance_velocity_gain_rad_s_per_m=0.2)
+    amputee = adapted(normal, adaptation, "left")
+    k0, c0 = normal.gains.stiffness_nm_per_rad, normal.gains.damping_nm_s_per_rad
+    k, c = amputee.gains.stiffness_nm_per_rad, amputee.gains.damping_nm_s_per_rad
+    for i, joint in enumerate(ACTUATED):
+        expected = {"left_hip": (3.0, 2.0), "hat": (0.5, 0.5)}.get(joint, (1.0, 1.0))
+        assert (k[i], c[i]) == (expected[0] * k0[i], expected[1] * c0[i]), joint
+    assert amputee.balance_velocity_gain_rad_s_per_m == 0.2
+    assert amputee.balance_position_gain_rad_per_m == normal.balance_position_gain_rad_per_m  # None: the normal's
+
+
+def test_the_adapted_hip_gains_are_the_torques_the_prosthetic_hip_gets(prosthetic):
+    gm, side = prosthetic
+    reference, normal = load_reference(), load_gains()
+    q, v = initial_state(gm, reference)
+    v[gm.q_index(f"{side}_hip")] += 1.0  # off the reference, so that both terms of eq. 4 act
+    torques = []
+    for scale in (1.0, 4.0):
+        params = ProsthesisParameters(amputee_hip_stiffness_scale=scale, amputee_hip_damping_scale=scale)
+        controller = AmputeeController(gm, reference, normal, params, side=side)
+        controller.reset(0.3)  # the prosthetic leg in stance, the sound one swinging: no load, no HAT share
+        controller.update(0.0, q, v, np.zeros((2, 3)), [])
+        out = np.zeros(gm.model.nv)
+        controller.torques(0.0, q, v, out)
+        torques.append(out.copy())
+    hip, other = gm.q_index(f"{side}_hip"), gm.q_index("left_hip" if side == "right" else "right_hip")
+    assert abs(torques[0][hip]) > 1.0
+    assert torques[1][hip] == pytest.approx(4.0 * torques[0][hip], rel=1e-12)
+    assert torques[1][other] == torques[0][other]
+
+
+def test_a_passive_knee_starts_on_its_stop_at_rest_and_the_stance_foot_stays_still(prosthetic):
+    gm, side = prosthetic
+    reference = load_reference()
+    start = prosthetic_start(ProsthesisParameters(stop_rad=0.05), side)
+    assert start == {f"{side}_knee": 0.05} and prosthetic_start(ProsthesisParameters(), "left") == {}
+    q, v = initial_state(gm, reference, joints_at_rest=start)
+    assert q[gm.q_index(f"{side}_knee")] == 0.05 and v[gm.q_index(f"{side}_knee")] == 0.0
+    data = gm.model.createData()
+    pin.forwardKinematics(gm.model, data, q, v)
+    pin.updateFramePlacements(gm.model, data)
+    lowest = min(("left_foot_contact_%d" % i for i in range(5)),
+                 key=lambda f: data.oMf[gm.frame_id(f)].translation[2])
+    velocity = pin.getFrameVelocity(gm.model, data, gm.frame_id(lowest), pin.LOCAL_WORLD_ALIGNED).linear
+    assert np.abs(velocity[[0, 2]]).max() < 1e-9

@@ -111,6 +111,7 @@ class AmputeeController:
             raise ConfigError("intact = 'replay' needs the torque profile of a normal walk")
         self.intact = intact
         self.side = side
+        normal_parameters = adapted(normal_parameters, prosthesis, side)
         if intact == "pd":
             self._tracking = PDTrackingController(
                 gait_model, reference, without_prosthetic_actuators(normal_parameters, side)
