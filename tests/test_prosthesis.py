@@ -284,7 +284,7 @@ def test_a_passive_knee_starts_on_its_stop_at_rest_and_the_stance_foot_stays_sti
     data = gm.model.createData()
     pin.forwardKinematics(gm.model, data, q, v)
     pin.updateFramePlacements(gm.model, data)
-    lowest = min(("left_foot_contact_%d" % i for i in range(5)),
+    lowest = min((f"left_foot_contact_{i}" for i in range(5)),
                  key=lambda f: data.oMf[gm.frame_id(f)].translation[2])
     velocity = pin.getFrameVelocity(gm.model, data, gm.frame_id(lowest), pin.LOCAL_WORLD_ALIGNED).linear
     assert np.abs(velocity[[0, 2]]).max() < 1e-9
