@@ -67,7 +67,8 @@ def test_radians_written_as_radians_import_the_same(tmp_path, ref):
 
 
 def test_shipped_mappings_parse_and_name_three_joints_per_side():
-    assert set(shipped_mappings()) == {"amputee_gait", "opensim_gait2392", "opensim_rajagopal", "plug_in_gait"}
+    assert set(shipped_mappings()) == {"amputee_gait", "opensim_gait2392", "opensim_rajagopal", "plug_in_gait",
+                                       "subject_kinematics"}
     for name in shipped_mappings():
         mapping = load_mapping(name)
         assert set(mapping.joints) == {"right", "left"}

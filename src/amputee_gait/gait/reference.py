@@ -29,7 +29,6 @@ import csv
 import json
 import math
 import numbers
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -73,7 +72,6 @@ SAMPLES_PER_HARMONIC = 4
 MIN_ROWS = 20
 MAX_STEP_PERCENT = 5.0
 
-_META_LINE = re.compile(r"(cycle_s|speed_m_s)\s*=\s*(.*)")
 _META_EXPECTED = {"cycle_s": "the gait-cycle duration in s", "speed_m_s": "the walking speed in m/s"}
 
 
@@ -224,7 +222,8 @@ class NormativeTable:
     columns: Mapping[str, np.ndarray]
 
 
-def _number(text: str, where: str, expected: str) -> float:
+def parse_number(text: str, where: str, expected: str) -> float:
+    """The finite number in cell ``text``; a GaitReferenceError naming ``where`` and ``expected`` otherwise."""
     try:
         value = float(text)
     except ValueError:
@@ -235,6 +234,98 @@ def _number(text: str, where: str, expected: str) -> float:
             f"{where}: value is {text!r}; every cell must be a finite number (fill or delete the row)"
         )
     return value
+
+
+@dataclass(frozen=True, eq=False)
+class CsvText:
+    """A reference CSV split into its lines, before either format reads it.
+
+    Attributes:
+        path: the file read.
+        comments: (line number, text after the ``#``) of every comment line.
+        header: the header row's cells, stripped.
+        header_line: its line number.
+        rows: (line number, stripped cells) of every data row.
+    """
+
+    path: Path
+    comments: tuple[tuple[int, str], ...]
+    header: tuple[str, ...]
+    header_line: int
+    rows: tuple[tuple[int, tuple[str, ...]], ...]
+
+    def metadata(self, keys) -> tuple[dict[str, tuple[int, str]], tuple[str, ...]]:
+        """The ``# key = value`` lines of ``keys`` as {key: (line, value)}; the other comments' text."""
+        fields, others = {}, []
+        for lineno, body in self.comments:
+            key, equals, value = body.partition("=")
+            if equals and key.strip() in keys:
+                fields[key.strip()] = (lineno, value.strip())
+            else:
+                others.append(body)
+        return fields, tuple(others)
+
+    def check_header(self, required) -> None:
+        """Refuse a header without a column of ``required``, or one naming a column twice."""
+        for name in required:
+            if name not in self.header:
+                raise GaitReferenceError(
+                    f"{self.path}: header (line {self.header_line}) has no column {name!r}; "
+                    f"required columns are {', '.join(required)} (found {', '.join(self.header)})"
+                )
+        duplicates = sorted({name for name in self.header if self.header.count(name) > 1})
+        if duplicates:
+            raise GaitReferenceError(
+                f"{self.path}: header (line {self.header_line}) repeats column(s) {', '.join(duplicates)}; "
+                "name each column once"
+            )
+
+    def check_row_length(self, lineno: int, cells) -> None:
+        if len(cells) != len(self.header):
+            raise GaitReferenceError(
+                f"{self.path}, line {lineno}: {len(cells)} values, expected {len(self.header)} "
+                "(one per header column)"
+            )
+
+
+def read_csv_text(path) -> CsvText:
+    """Split a reference CSV into comments, header and rows (blank lines skipped).
+
+    Raises:
+        GaitReferenceError: a missing or unreadable file, or one without a header row.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")  # -sig: spreadsheets often prepend a BOM
+    except FileNotFoundError:
+        raise GaitReferenceError(f"{path}: reference file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GaitReferenceError(f"{path}: cannot read the reference file as UTF-8 text ({exc})") from None
+    comments, header, header_line, rows = [], None, 0, []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if not stripped:
+            continue
+        if stripped.startswith("#"):
+            comments.append((lineno, stripped[1:].strip()))
+            continue
+        cells = tuple(cell.strip() for cell in next(csv.reader([stripped])))
+        if header is None:
+            header, header_line = cells, lineno
+        else:
+            rows.append((lineno, cells))
+    if header is None:
+        raise GaitReferenceError(
+            f"{path}: no header row; expected a line '{','.join(REQUIRED_COLUMNS)}' (a normative table) or "
+            "'percent_cycle,right_hip_flexion_deg,...' (one subject's kinematics)"
+        )
+    return CsvText(path, tuple(comments), header, header_line, tuple(rows))
+
+
+def is_normative(text: CsvText) -> bool:
+    """Whether ``text`` is a normative table: its header names a column of ``COLUMNS`` (one subject's
+    kinematics name theirs per side instead)."""
+    return any(name in COLUMNS for name in text.header)
 
 
 def read_normative_csv(path) -> NormativeTable:
@@ -249,65 +340,33 @@ def read_normative_csv(path) -> NormativeTable:
     Raises:
         GaitReferenceError: naming the file, line and column of the first problem.
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")  # -sig: spreadsheets often prepend a BOM
-    except FileNotFoundError:
-        raise GaitReferenceError(f"{path}: reference file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GaitReferenceError(f"{path}: cannot read the reference file as UTF-8 text ({exc})") from None
+    return normative_table(read_csv_text(path))
 
-    comments, meta, header, rows = [], {}, None, []
-    for lineno, line in enumerate(text.splitlines(), start=1):
-        stripped = line.strip()
-        if not stripped:
-            continue
-        if stripped.startswith("#"):
-            body = stripped[1:].strip()
-            match = _META_LINE.fullmatch(body)
-            if match:
-                key, value = match.groups()
-                meta[key] = _number(value.strip(), f"{path}, line {lineno}", _META_EXPECTED[key])
-            else:
-                comments.append(body)
-            continue
-        fields = [cell.strip() for cell in next(csv.reader([stripped]))]
-        if header is None:
-            header, header_line = fields, lineno
-        else:
-            rows.append((lineno, fields))
 
-    if header is None:
-        raise GaitReferenceError(f"{path}: no header row; expected a line '{','.join(REQUIRED_COLUMNS)}'")
-    for name in REQUIRED_COLUMNS:
-        if name not in header:
-            raise GaitReferenceError(
-                f"{path}: header (line {header_line}) has no column {name!r}; "
-                f"required columns are {', '.join(REQUIRED_COLUMNS)} (found {', '.join(header)})"
-            )
-    duplicates = sorted({name for name in header if header.count(name) > 1})
-    if duplicates:
-        raise GaitReferenceError(f"{path}: header (line {header_line}) repeats column(s) {', '.join(duplicates)}")
-    used = {name: header.index(name) for name in ["percent_cycle", *COLUMNS] if name in header}
+def normative_table(text: CsvText) -> NormativeTable:
+    """The :class:`NormativeTable` of a CSV already split by :func:`read_csv_text` (see :func:`read_normative_csv`)."""
+    path = text.path
+    fields, comments = text.metadata(_META_EXPECTED)
+    meta = {key: parse_number(value, f"{path}, line {lineno}", _META_EXPECTED[key])
+            for key, (lineno, value) in fields.items()}
+    text.check_header(REQUIRED_COLUMNS)
+    used = {name: text.header.index(name) for name in ["percent_cycle", *COLUMNS] if name in text.header}
 
     data = {name: [] for name in used}
     line_of_row = []
-    for lineno, fields in rows:
-        if len(fields) != len(header):
-            raise GaitReferenceError(
-                f"{path}, line {lineno}: {len(fields)} values, expected {len(header)} (one per header column)"
-            )
+    for lineno, cells in text.rows:
+        text.check_row_length(lineno, cells)
         for name in used:
             unit = "percent" if name == "percent_cycle" else COLUMNS[name][2]
             where = f"{path}, line {lineno}, column {name!r}"
-            data[name].append(_number(fields[used[name]], where, f"a number in {unit}"))
+            data[name].append(parse_number(cells[used[name]], where, f"a number in {unit}"))
         line_of_row.append(lineno)
 
     percent = np.array(data.pop("percent_cycle"))
-    _check_percent(percent, line_of_row, path)
+    check_percent(percent, line_of_row, path)
     return NormativeTable(
         path=path,
-        comments=tuple(comments),
+        comments=comments,
         cycle_s=meta.get("cycle_s"),
         speed_m_s=meta.get("speed_m_s"),
         percent=percent,
@@ -315,7 +374,8 @@ def read_normative_csv(path) -> NormativeTable:
     )
 
 
-def _check_percent(percent: np.ndarray, line_of_row: list[int], path: Path) -> None:
+def check_percent(percent: np.ndarray, line_of_row: list[int], path: Path) -> None:
+    """Refuse a percent_cycle column that is not increasing samples of one cycle from 0 to at most 100."""
     if percent.size < MIN_ROWS:
         raise GaitReferenceError(
             f"{path}: {percent.size} data rows; at least {MIN_ROWS} are needed to fit a gait cycle "
@@ -496,18 +556,22 @@ def reference_from_table(table: NormativeTable, name: str, source: str, cycle_s:
 def load_reference(
     name_or_path="winter1991", *, cycle_s: float | None = None, speed_m_s: float | None = None, mapping=None
 ) -> GaitReference:
-    """Load a shipped reference by name, or fit a normative CSV file or a recorded walk.
+    """Load a shipped reference by name, or fit a CSV file or a recorded walk.
 
     Args:
         name_or_path: ``'winter1991'`` (default), ``'winter_a1'``, the path of
-            a CSV in the format of :func:`read_normative_csv`, or of one subject's
-            walk: an OpenSim ``.mot``/``.sto`` coordinates file or a ``.c3d`` with
-            gait events (:mod:`amputee_gait.interop.motion_reference`).
+            a CSV, or of one subject's walk: an OpenSim ``.mot``/``.sto``
+            coordinates file or a ``.c3d`` with gait events
+            (:mod:`amputee_gait.interop.motion_reference`). A CSV's header says
+            which it is: a normative table (:func:`read_normative_csv`) names
+            ``hip_flexion_deg``..., one subject's stride-normalised kinematics
+            (:mod:`amputee_gait.interop.subject_kinematics`) name them per side.
         cycle_s: gait-cycle duration in s; overrides the file's. A CSV without
             a ``# cycle_s = ...`` line needs it.
         speed_m_s: walking speed in m/s; overrides the file's (optional).
-        mapping: for a recorded walk, the name or path of the TOML mapping its
-            columns to our joints (:mod:`amputee_gait.interop.name_mapping`).
+        mapping: for a recorded walk or a subject's kinematics, the name or path
+            of the TOML mapping its columns to our joints
+            (:mod:`amputee_gait.interop.name_mapping`).
 
     Returns:
         GaitReference
@@ -520,11 +584,9 @@ def load_reference(
     if speed_m_s is not None:
         speed_m_s = _check_positive(speed_m_s, "speed_m_s (walking speed in m/s)", "load_reference")
 
-    if mapping is not None and Path(name_or_path).suffix.lower() not in MOTION_SUFFIXES:
-        raise GaitReferenceError(
-            f"reference {str(name_or_path)!r}: a mapping applies to {', '.join(MOTION_SUFFIXES)} references only"
-        )
     if isinstance(name_or_path, str) and name_or_path in SHIPPED:
+        if mapping is not None:
+            raise GaitReferenceError(f"reference {name_or_path!r} is shipped: a mapping applies to files only")
         doc = json.loads((DATA_DIR / SHIPPED[name_or_path]).read_text(encoding="utf-8"))
         curves = {col: FourierCurve(c["a0"], c["cos"], c["sin"]) for col, c in doc["curves"].items()}
         errors = {col: (c["fit_rms_error"], c["fit_max_abs_error"]) for col, c in doc["curves"].items()}
@@ -545,9 +607,20 @@ def load_reference(
     if not path.exists() and path.suffix.lower() != ".csv":
         raise GaitReferenceError(
             f"unknown reference {str(name_or_path)!r}: expected {' or '.join(map(repr, SHIPPED))}, "
-            "or the path of a normative CSV file, an OpenSim .mot/.sto or a .c3d walk"
+            "or the path of a CSV file (a normative table or one subject's kinematics), an OpenSim .mot/.sto "
+            "or a .c3d walk"
         )
-    table = read_normative_csv(path)
+    text = read_csv_text(path)
+    if not is_normative(text):
+        from ..interop.subject_kinematics import load_subject_reference
+
+        return load_subject_reference(text, mapping, cycle_s, speed_m_s)
+    if mapping is not None:
+        raise GaitReferenceError(
+            f"{path}: a normative table (its header names {', '.join(c for c in text.header if c in COLUMNS)}) "
+            "takes no mapping; a mapping applies to one subject's kinematics and to .mot/.sto/.c3d walks"
+        )
+    table = normative_table(text)
     cycle_s = cycle_s or table.cycle_s
     if cycle_s is None:
         raise GaitReferenceError(
