@@ -16,6 +16,7 @@ from .argtypes import positive_float, positive_int
 from .dynamics.integrators import INTEGRATORS, LARGEST_TESTED_STEP_S, LINEARLY_IMPLICIT
 from .errors import AmputeeGaitError, ConfigError
 from .interop.commands import add_export_option, add_export_parser, check_export_formats, export_walks
+from .interop.name_mapping import shipped_mappings
 from .model.commands import add_model_parser
 from .optimisation.commands import add_optimise_parser
 from .output_paths import check_output_folder
@@ -34,17 +35,22 @@ def _add_integrator(p, per_walk: bool = False) -> None:
                    help=f"{INTEGRATOR_HELP}; default: {default}")
 
 
+def _add_reference(p) -> None:
+    p.add_argument("--reference", default="winter1991",
+                   help="reference gait: winter1991 (default), winter_a1, a CSV path (a normative table, or one "
+                   "subject's stride-normalised kinematics: README, \"Your subject as the reference\"), or one "
+                   "subject's walk: an OpenSim .mot/.sto coordinates file or a .c3d with gait events")
+    p.add_argument("--reference-map", default=None, metavar="TOML",
+                   help="for a .mot/.sto/.c3d or subject-kinematics reference: the mapping of its columns to our "
+                   f"joints, a file or a shipped name ({', '.join(shipped_mappings())})")
+
+
 def _add_simulate(sub) -> None:
     p = sub.add_parser("simulate", help="simulate the normal walk under PD tracking and write its results")
     p.add_argument("--out", type=Path, required=True, help="output folder (trajectory.npz, summary.json)")
     p.add_argument("--model", default="normal", help="shipped model name or URDF path (default: normal)")
     p.add_argument("--gains", type=Path, default=None, help="gains file (default: the shipped optimised gains)")
-    p.add_argument("--reference", default="winter1991",
-                   help="reference gait: winter1991 (default), winter_a1, a normative CSV path, or one subject's "
-                   "walk: an OpenSim .mot/.sto coordinates file or a .c3d with gait events")
-    p.add_argument("--reference-map", default=None, metavar="TOML",
-                   help="for a .mot/.sto/.c3d reference: the mapping of its columns to our joints, a file or a "
-                   "shipped name (opensim_gait2392, opensim_rajagopal, plug_in_gait, amputee_gait)")
+    _add_reference(p)
     p.add_argument("--cycles", type=positive_int, default=10, help="gait cycles to simulate (default 10)")
     p.add_argument("--dt", type=positive_float, default=None,
                    help="integration step in s (default: the integrator's largest tested step)")
@@ -74,6 +80,7 @@ def _add_compare(sub) -> None:
                    help="normal-walk gains, also driving the intact joints (default: the shipped gains)")
     p.add_argument("--intact", choices=("pd", "replay"), default="pd",
                    help="drive the intact joints by the normal PD law (default) or replay its torques")
+    _add_reference(p)
     _add_integrator(p, per_walk=True)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_export_option(p)
@@ -105,6 +112,7 @@ def _add_reproduce(sub) -> None:
     p.add_argument("--from-scratch", action="store_true",
                    help="rerun the optimisation jobs first (long; run again to resume)")
     p.add_argument("--workers", type=positive_int, default=2, help="processes for --from-scratch (default 2)")
+    _add_reference(p)
     _add_integrator(p, per_walk=True)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(handler=_run_reproduce)
@@ -153,7 +161,8 @@ def _run_reproduce(args) -> int:
 
     check_output_folder(args.out)
     comparison = reproduce(args.out, cycles=args.cycles, from_scratch=args.from_scratch, workers=args.workers,
-                           show_progress=not args.quiet, integrator=args.integrator)
+                           show_progress=not args.quiet, integrator=args.integrator, reference=args.reference,
+                           reference_map=args.reference_map)
     print(format_comparison(comparison))
     print(f"wrote {args.out / 'report.html'} (open it in a browser) and {args.out / 'comparison.json'}")
     return 0
@@ -166,7 +175,8 @@ def _run_compare(args) -> int:
     check_export_formats(args.export)
     comparison = run_comparison(args.out, models=args.model, prostheses=args.prosthesis, cycles=args.cycles,
                                 intact=args.intact, show_progress=not args.quiet, normal_gains=args.gains,
-                                integrator=args.integrator)
+                                integrator=args.integrator, reference=args.reference,
+                                reference_map=args.reference_map)
     print(format_comparison(comparison))
     print(f"wrote {args.out / 'comparison.json'}")
     walks = [args.out / "normal"] + [walk_folder(args.out, label) for label in comparison["prostheses"]]

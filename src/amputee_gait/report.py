@@ -2,7 +2,7 @@
 
 The study is: the normal walk (shipped gains) and every shipped prosthesis (one
 optimised design per knee mechanism), compared with the paper's published
-figures; every figure of a run (joint angles vs Winter, stick figure, GRF), the
+figures; every figure of a run (joint angles vs the reference, stick figure, GRF), the
 prosthetic knee and ankle vs normal (the paper's Fig. 8), the optimisations'
 convergence, and a self-contained replay of all the walks side by side.
 ``--from-scratch`` first reruns the optimisation jobs, the normal gains' and each
@@ -37,6 +37,8 @@ MANIFESTS = {
     **{f"prosthesis_{k}": DATA_DIR / f"prosthesis_{k}_result.json" for k in SHIPPED_PROSTHESES},
 }
 REPLAY_FILE = "replay.html"
+# How the report names a shipped reference; any other is named by its own name (e.g. "subject S01").
+REFERENCE_TITLES = {"winter1991": "Winter (1991)", "winter_a1": "Winter's Table A.1"}
 
 
 def _run_jobs(out_dir: Path, workers: int, show_progress: bool) -> tuple[Path, list[Path]]:
@@ -75,11 +77,12 @@ def _html_table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
-def _table_html(comparison: dict) -> str:
+def _table_html(comparison: dict, reference_title: str) -> str:
     return (
         _html_table(TABLE_HEADER, comparison_rows(comparison)) +
         "<p class=caption>Mean absolute difference of the (prosthetic) knee flexion and ankle angle from "
-        "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
+        f"the normal reference, {html.escape(reference_title)}, stride-normalised over the cycles after the "
+        "first. The paper's "
         f"figures: knee {_paper_knee_figures(comparison)}; ankle "
         f"{comparison['paper']['ankle_mean_abs_diff_deg']:g}&deg;. {html.escape(_balance_sentence(comparison))}</p>"
     )
@@ -118,14 +121,17 @@ td:not(:first-child) { text-align: right; } img { max-width: 100%; display: bloc
 
 def reproduce(
     out_dir: Path, cycles: int = 10, from_scratch: bool = False, workers: int = 2, show_progress: bool = True,
-    integrator: str | None = None,
+    integrator: str | None = None, reference="winter1991", reference_map=None,
 ) -> dict:
     """Run the study and write ``out_dir/report.html`` and ``out_dir/comparison.json``; return the comparison.
 
     ``integrator`` integrates the study's walks (default: each walk's, see
     :func:`~amputee_gait.walking.comparison.run_comparison`); the jobs of ``from_scratch`` use their own ``[simulation]``.
+    ``reference`` (and ``reference_map``) is the normal gait the walks track and are compared with
+    (:func:`~amputee_gait.gait.reference.load_reference`); the jobs fit to their own ``[model] reference``,
+    so ``from_scratch`` takes the default one only.
     """
-    from .gait.reference import load_reference
+    from .gait.reference import load_recorded_reference
     from .visualisation.figures import (
         convergence_figure,
         grf_figure,
@@ -141,32 +147,40 @@ def reproduce(
     started = time.perf_counter()
     out_dir = Path(out_dir)
     prostheses = gains = None
+    if from_scratch and (reference != "winter1991" or reference_map is not None):
+        raise ConfigError(
+            f"--reference {reference} with --from-scratch: the shipped jobs fit the gains and designs to their own "
+            "[model] reference (winter1991); run `amputee-gait optimise` on copies of jobs/ that set it, then "
+            "`amputee-gait compare --gains ... --prosthesis ... --reference ...`"
+        )
     if from_scratch:
         gains, prostheses = _run_jobs(out_dir, workers, show_progress)
         missing = [p for p in (gains, *prostheses) if not p.is_file()]
         if missing:
             raise ConfigError(f"the optimisations did not write {', '.join(map(str, missing))}")
     comparison = run_comparison(out_dir, prostheses=prostheses, cycles=cycles, show_progress=show_progress,
-                                normal_gains=gains, integrator=integrator)
-    reference = load_reference(comparison["reference"])
+                                normal_gains=gains, integrator=integrator, reference=reference,
+                                reference_map=reference_map)
+    reference = load_recorded_reference(comparison)
+    title = REFERENCE_TITLES.get(comparison["reference"], reference.name)
     figures_dir = out_dir / "figures"
     normal = load_run(out_dir / "normal", label="normal")
     runs = [normal] + [load_run(out_dir / label, label=label) for label in comparison["prostheses"]]
     blocks = []
     saved = save_figure(joint_angles_figure(normal.result, reference), figures_dir, "normal_joint_angles")
-    blocks.append(_figure_block("Normal walk: joint angles vs Winter (1991), mean ± SD (paper Fig. 6/7)", saved,
+    blocks.append(_figure_block(f"Normal walk: joint angles vs {title}, mean ± SD (paper Fig. 6/7)", saved,
                                 out_dir))
     saved = save_figure(stick_figure(normal.result, normal.gait_model, reference), figures_dir, "normal_stick")
     blocks.append(_figure_block("Normal walk: stick figure of a stride (paper Fig. 5)", saved, out_dir))
     saved = save_figure(grf_figure(normal.result, reference, normal.body_mass_kg), figures_dir, "normal_grf")
-    blocks.append(_figure_block("Normal walk: ground reaction forces vs Winter (1991)", saved, out_dir))
+    blocks.append(_figure_block(f"Normal walk: ground reaction forces vs {title}", saved, out_dir))
     side = next(iter(comparison["prostheses"].values()))["prosthetic_side"] if comparison["prostheses"] else "right"
     figure = prosthetic_comparison_figure(normal.result, [(r.label, r.result) for r in runs[1:]], reference, side)
     saved = save_figure(figure, figures_dir, "prosthetic_knee_ankle")
     blocks.append(_figure_block("Prosthetic knee and ankle vs normal, per knee type (paper Fig. 8)", saved, out_dir))
     for run in runs[1:]:
         saved = save_figure(joint_angles_figure(run.result, reference), figures_dir, f"{run.label}_joint_angles")
-        blocks.append(_figure_block(f"{run.label} prosthesis: all joint angles vs Winter", saved, out_dir))
+        blocks.append(_figure_block(f"{run.label} prosthesis: all joint angles vs {title}", saved, out_dir))
     opt_root = out_dir / "optimisation"
     for name, manifest in MANIFESTS.items():
         folder = opt_root / name
@@ -185,8 +199,8 @@ def reproduce(
 <h1>Normal and transfemoral amputee gait: the study on the shipped defaults</h1>
 <p>Akbari Shandiz, Farahmand &amp; Zohoor, <em>Dynamic simulation of the biped normal and amputee human gait</em>,
 reproduced with amputee-gait {__version__}: {cycles} gait cycles per walk, {len(comparison['prostheses'])} prostheses,
-{elapsed:.0f} s.</p>
-<section><h2>Comparison with the paper</h2>{_table_html(comparison)}
+{elapsed:.0f} s. The normal reference: {html.escape(reference.source)}</p>
+<section><h2>Comparison with the paper</h2>{_table_html(comparison, title)}
 <h2>Clinical outcome measures</h2>{_clinical_html(comparison)}
 <pre>{html.escape(format_comparison(comparison))}</pre></section>
 <section><h2>Replay</h2><p><a href="{REPLAY_FILE}">Open the replay</a> (self-contained, offline: normal and each

@@ -41,7 +41,8 @@ _KIND_NAMES = {"f": "floating-point numbers", "U": "text"}
 # summary.json key -> the JSON types it may hold (a metric that could not be computed is null).
 _NUMBER = (int, float)
 SUMMARY_TYPES = {
-    "model": (str,), "reference": (str,), "gains": (str,), "status": (str,), "reason": (str,), "knee": (str,),
+    "model": (str,), "reference": (str,), "reference_source": (str,), "reference_file": (str,),
+    "reference_map": (str,), "gains": (str,), "status": (str,), "reason": (str,), "knee": (str,),
     "prosthetic_side": (str,), "intact_drive": (str,), "fell": (bool,), "cycles_requested": (int,),
     "cycles_completed": (int,), "analysed_strides": (int, dict), "duration_s": _NUMBER, "dt_s": _NUMBER,
     "mean_speed_m_s": (*_NUMBER, type(None)), "stride_time_s": (*_NUMBER, type(None)),

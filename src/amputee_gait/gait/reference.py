@@ -633,3 +633,26 @@ def load_reference(
         speed_m_s = _check_positive(speed_m_s, "speed_m_s", str(path))
     return reference_from_table(table, path.stem, " ".join(table.comments) or f"normative gait file {path}",
                                 cycle_s, speed_m_s)
+
+
+def reference_record(reference: GaitReference, name_or_path, mapping=None) -> dict:
+    """What a summary records of its reference: its name, what it is, and the files to load it again from.
+
+    ``name_or_path`` and ``mapping`` are what :func:`load_reference` was given; a file's path is made
+    absolute, so ``plot`` and ``reproduce`` find it from any folder (:func:`load_recorded_reference`).
+    """
+    record = {"reference": reference.name, "reference_source": reference.source}
+    if not (isinstance(name_or_path, str) and name_or_path in SHIPPED):
+        record["reference_file"] = str(Path(name_or_path).resolve())
+    if mapping is not None:
+        from ..interop.name_mapping import shipped_mappings
+
+        shipped = str(mapping) in shipped_mappings()
+        record["reference_map"] = str(mapping) if shipped else str(Path(mapping).resolve())
+    return record
+
+
+def load_recorded_reference(record: Mapping) -> GaitReference:
+    """The reference a :func:`reference_record` describes (``winter1991`` for a record that names none)."""
+    return load_reference(record.get("reference_file", record.get("reference", "winter1991")),
+                          mapping=record.get("reference_map"))

@@ -25,7 +25,7 @@ from ..conventions import JOINT_KINDS, SIDES
 from ..dynamics.simulation import SimulationResult
 from ..errors import ConfigError
 from ..gait.metrics import GRAVITY_M_S2
-from ..gait.reference import GaitReference, load_reference
+from ..gait.reference import GaitReference
 from ..io import atomic_write_bytes, read_json
 from ..model.gait_model import GaitModel
 from .gait_cycles import PERCENT, CycleCurves, analysed_strides, cycle_curves
@@ -349,7 +349,7 @@ def write_run_figures(
     if optimisation_dir is not None and not Path(optimisation_dir).is_dir():
         raise ConfigError(f"optimisation folder {optimisation_dir} does not exist")
     out_dir = Path(out_dir) if out_dir is not None else run.directory / "figures"
-    reference = reference or load_reference(run.reference_name)
+    reference = reference or run.reference()
     figures = {
         "joint_angles": joint_angles_figure(run.result, reference),
         "stick_figure": stick_figure(run.result, run.gait_model, reference),

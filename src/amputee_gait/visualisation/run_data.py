@@ -9,6 +9,7 @@ from pathlib import Path
 from ..dynamics.simulation import SimulationResult
 from ..dynamics.trajectory_file import load_trajectory
 from ..errors import ConfigError, ModelError
+from ..gait.reference import GaitReference, load_recorded_reference
 from ..io import read_json
 from ..model.gait_model import GaitModel, load_model, shipped_models
 from ..run_files import check_summary
@@ -41,10 +42,9 @@ class RunData:
     def body_mass_kg(self) -> float:
         return self.gait_model.total_mass_kg
 
-    @property
-    def reference_name(self) -> str:
-        """The reference the walk was simulated against (default ``winter1991``)."""
-        return str(self.summary.get("reference", "winter1991"))
+    def reference(self) -> GaitReference:
+        """The reference the walk was simulated against, loaded again from what its summary records."""
+        return load_recorded_reference(self.summary)
 
 
 def prosthetic_links(urdf: Path) -> frozenset[str]:

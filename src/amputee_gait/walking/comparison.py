@@ -17,7 +17,7 @@ from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.clinical_measures import compute_clinical_measures
 from ..gait.metrics import compute_metrics
-from ..gait.reference import load_reference
+from ..gait.reference import load_reference, reference_record
 from ..gait.walk_summary import walk_summary
 from ..io import write_json
 from ..model.gait_model import load_model
@@ -49,6 +49,8 @@ def run_comparison(
     show_progress: bool = True,
     normal_gains: Path | None = None,
     integrator: str | None = None,
+    reference="winter1991",
+    reference_map=None,
 ) -> dict:
     """Simulate normal + every (model, prosthesis) pair; write ``comparison.json``; return it.
 
@@ -62,9 +64,14 @@ def run_comparison(
         integrator: the integrator of every walk, at its largest tested step (default: the linearly
             implicit step for the normal walk, RK4 for the prosthesis walks: see
             :data:`~amputee_gait.prosthesis_walk.DEFAULT_INTEGRATOR`).
+        reference: the normal gait every walk tracks and every prosthesis is compared with: a shipped name
+            or a file (:func:`~amputee_gait.gait.reference.load_reference`); ``reference_map`` maps a
+            file's columns to our joints.
     """
     out_dir = Path(out_dir)
-    reference = load_reference()
+    recorded = reference
+    reference = load_reference(recorded, mapping=reference_map)
+    reference_entry = reference_record(reference, recorded, reference_map)
     models = models or [DEFAULT_PROSTHETIC_MODEL]
     files = prostheses or list(SHIPPED_PROSTHESES.values())
     loaded_models = [(m, *load_prosthetic_model(m)) for m in models]
@@ -82,7 +89,7 @@ def run_comparison(
                         **({"gains_completion": normal_completion} if normal_completion else {}),
                         **walk_summary(result, metrics), "hat_mode": normal.hat_mode,
                         "clinical": compute_clinical_measures(result, normal_model, metrics.strides).to_dict()}
-        write_json(out_dir / "normal" / "summary.json", normal_entry)
+        write_json(out_dir / "normal" / "summary.json", {**normal_entry, **reference_entry})
         done = 1
         tick(done)
         entries = {}
@@ -115,11 +122,11 @@ def run_comparison(
                 entries[label] = entry
                 run_dir = walk_folder(out_dir, label)
                 save_trajectory(run_dir / "trajectory.npz", walk.result)
-                write_json(run_dir / "summary.json", {"model": str(gait_model.path), **entry})
+                write_json(run_dir / "summary.json", {"model": str(gait_model.path), **entry, **reference_entry})
                 done += 1
                 tick(done)
     comparison = {
-        "reference": reference.name,
+        **reference_entry,
         "cycles_requested": cycles,
         "normal": normal_entry,
         "prostheses": entries,

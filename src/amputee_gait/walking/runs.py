@@ -13,7 +13,7 @@ from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.clinical_measures import compute_clinical_measures
 from ..gait.metrics import compute_metrics
-from ..gait.reference import load_reference
+from ..gait.reference import load_reference, reference_record
 from ..gait.walk_summary import walk_summary
 from ..io import write_json
 from ..model.gait_model import load_model
@@ -33,7 +33,8 @@ def run_normal_walk(
 ) -> dict:
     """Simulate ``cycles`` gait cycles of the normal walk; write trajectory.npz and summary.json.
 
-    ``reference_map`` names the TOML mapping of a recorded-walk reference's columns (.mot/.sto/.c3d).
+    ``reference_map`` names the TOML mapping of a file reference's columns to our joints (a .mot/.sto/.c3d
+    walk, or one subject's kinematics CSV).
     """
     gait_model = load_model(model)
     ref = load_reference(reference, mapping=reference_map)
@@ -49,7 +50,7 @@ def run_normal_walk(
         "hat_mode": parameters.hat_mode,
         "clinical": compute_clinical_measures(result, gait_model, metrics.strides).to_dict(),
         "model": str(gait_model.path),
-        "reference": ref.name,
+        **reference_record(ref, reference, reference_map),
         "gains": str(gains or DEFAULT_GAINS),
         "controller": asdict(parameters),
         **({"gains_completion": completion} if completion else {}),
