@@ -131,6 +131,12 @@ def reproduce(
     (:func:`~amputee_gait.gait.reference.load_reference`); the jobs fit to their own ``[model] reference``,
     so ``from_scratch`` takes the default one only.
     """
+    if from_scratch and (reference != "winter1991" or reference_map is not None):
+        raise ConfigError(
+            f"--reference {reference} with --from-scratch: the shipped jobs fit the gains and designs to their own "
+            "[model] reference (winter1991); run `amputee-gait optimise` on copies of jobs/ that set it, then "
+            "`amputee-gait compare --gains ... --prosthesis ... --reference ...`"
+        )
     from .gait.reference import load_recorded_reference
     from .visualisation.figures import (
         convergence_figure,
@@ -147,12 +153,6 @@ def reproduce(
     started = time.perf_counter()
     out_dir = Path(out_dir)
     prostheses = gains = None
-    if from_scratch and (reference != "winter1991" or reference_map is not None):
-        raise ConfigError(
-            f"--reference {reference} with --from-scratch: the shipped jobs fit the gains and designs to their own "
-            "[model] reference (winter1991); run `amputee-gait optimise` on copies of jobs/ that set it, then "
-            "`amputee-gait compare --gains ... --prosthesis ... --reference ...`"
-        )
     if from_scratch:
         gains, prostheses = _run_jobs(out_dir, workers, show_progress)
         missing = [p for p in (gains, *prostheses) if not p.is_file()]

@@ -216,7 +216,8 @@ def format_comparison(comparison: dict) -> str:
     lines = ["  ".join(cell.ljust(w) if i == 0 else cell.rjust(w) for i, (cell, w) in enumerate(zip(row, widths)))
              for row in rows]
     lines.insert(1, "-" * len(lines[0]))
-    lines.append("(mean absolute difference from the normal reference over the cycles after the first, degrees)")
+    lines.append(f"(mean absolute difference from the normal reference, {comparison['reference']}, over the cycles "
+                 "after the first, degrees)")
     return "\n".join(lines)
 
 
