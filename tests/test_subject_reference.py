@@ -93,6 +93,12 @@ def test_clinical_signs_are_kept_and_a_mapping_reads_other_names_and_signs(tmp_p
     lines[3] = ",".join(names.get(c, c) for c in header)
     path = write(tmp_path / "gait2392.csv", lines)
     assert max_error_deg(load_reference(path, mapping="opensim_gait2392"), ref) < 1e-3
+    # Plug-in Gait's names (RHipAngles, ...), its signs ours.
+    pig = {f"{side}_{a}_deg": f"{side[0].upper()}{j}Angles" for side in SIDES
+           for a, j in zip(ANGLES, ("Hip", "Knee", "Ankle"))}
+    lines = subject_lines(ref)
+    lines[3] = ",".join(pig.get(c, c) for c in lines[3].split(","))
+    assert max_error_deg(load_reference(write(tmp_path / "pig.csv", lines), mapping="plug_in_gait"), ref) < 1e-3
     with pytest.raises(GaitReferenceError, match="knee_angle_r.*negative in flexion.*sign = -1"):
         load_reference(path, mapping="opensim_rajagopal")  # the same names, knee positive in flexion
 
@@ -134,6 +140,8 @@ def _bad(ref, case: str) -> list[str]:
         "grids_differ": lambda: set_cell(subject_lines(ref, {"right": [0.0, 0.0], "left": [0.0, 0.0]}),
                                          4 + 101 + 51, "percent_cycle", "50.5"),
         "row_too_short": lambda: good[:50] + [good[50].rsplit(",", 1)[0]] + good[51:],
+        "stride_again": lambda: set_cell(subject_lines(ref, {"right": [0.0] * 3, "left": [0.0] * 3}),
+                                         4 + 2 * 101 + 1, "stride", "1"),
     }
     return edits[case]()
 
@@ -158,6 +166,7 @@ BAD = {
     "stride_not_whole": ["line 40, column 'stride'", "'1.5'", "whole number"],
     "grids_differ": ["line 156", "stride 2 has percent_cycle 50.5 where stride 1 has 50"],
     "row_too_short": ["line 51", "7 values, expected 8"],
+    "stride_again": ["line 207", "stride 1 again after stride 2", "rows together"],
 }
 
 

@@ -1,4 +1,5 @@
-"""Which column of a recorded walk is which of our joints, with which sign, and (for .mot/.sto) its events.
+"""Which column of a recorded walk or a subject's kinematics is which of our joints, with which sign, and
+(for .mot/.sto) its events.
 
 A mapping is a small TOML file::
 
@@ -13,8 +14,10 @@ A mapping is a small TOML file::
     left_heel_strike_s = [0.98, 2.11]
 
 Shipped mappings (``mappings/``) are named by their stem: ``amputee_gait`` (the
-default for .mot/.sto, our own names), ``opensim_gait2392``, ``opensim_rajagopal``
-and ``plug_in_gait`` (the default for C3D).
+default for .mot/.sto, our own names), ``opensim_gait2392``, ``opensim_rajagopal``,
+``plug_in_gait`` (the default for C3D) and ``subject_kinematics`` (the default for
+one subject's stride-normalised CSV, :mod:`.subject_kinematics`, which reads a side
+only if the file names its columns).
 """
 
 from __future__ import annotations

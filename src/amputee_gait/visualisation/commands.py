@@ -51,7 +51,8 @@ def add_plot_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("run", type=Path, metavar="RUN_DIR", help="folder written by `simulate`")
     p.add_argument("--out", type=Path, default=None, help="output folder (default: RUN_DIR/figures)")
     p.add_argument("--reference", default=None,
-                   help="reference gait: winter1991, winter_a1 or a normative CSV (default: the run's)")
+                   help="reference gait: winter1991, winter_a1 or a CSV, a normative table or one subject's kinematics "
+                   "(default: the one the run recorded in its summary)")
     p.add_argument("--optimisation", type=Path, default=None, metavar="DIR",
                    help="optimisation output folder (result.json, evaluations.jsonl) for the convergence "
                    "figure (default: RUN_DIR itself; skipped if it holds neither)")
