@@ -39,7 +39,7 @@ def model_file(model: str) -> Path:
 
 
 def reference_file(reference: str) -> Path:
-    """The file behind a shipped reference name (its fitted JSON) or a normative CSV path."""
+    """The file behind a shipped reference name (its fitted JSON) or a reference file's path."""
     return REFERENCE_DATA_DIR / SHIPPED_REFERENCES[reference] if reference in SHIPPED_REFERENCES else Path(reference)
 
 

@@ -4,7 +4,7 @@ Job sections::
 
     [model]
     name = "normal"            # a shipped model, or a URDF path relative to the job file
-    reference = "winter1991"   # winter1991 | winter_a1 | a normative CSV path
+    reference = "winter1991"   # winter1991 | winter_a1 | a CSV path: a normative table or a subject's kinematics
     [parameters]               # see gain_parameters.py
     free = { k_hip = { low = 500.0, high = 5000.0 }, ... }
     fixed = { hat_mode = "residual", ... }
@@ -60,7 +60,7 @@ class NormalGaitProblem:
 
     Attributes:
         model: shipped model name or absolute URDF path.
-        reference: shipped reference name or absolute CSV path.
+        reference: shipped reference name or absolute path of a reference file (see ``load_reference``).
         parameterisation: free parameters and the fixed rest of the controller.
         weights: the cost's weights.
         cycles: gait cycles simulated (the first is not scored).
