@@ -17,6 +17,9 @@ from amputee_gait.optimisation.jobs import load_job
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLE = REPO / "examples" / "subject_kinematics.csv"
+# The high-gain PD walker tracks any sensible reference; the default (self-balanced) gains were fitted to
+# Winter's curves and fall on the example in its third cycle (README, "Your subject as the reference").
+RESIDUAL_GAINS = REPO / "src" / "amputee_gait" / "data" / "residual_gains.json"
 ANGLES = ("hip_flexion", "knee_flexion", "ankle_dorsiflexion")
 
 
@@ -194,7 +197,8 @@ def test_the_example_file_is_what_its_tool_writes(tmp_path):
 
 def test_simulate_walks_two_cycles_to_the_example_subject_and_says_so(tmp_path):
     out = tmp_path / "walk"
-    assert main(["simulate", "--out", str(out), "--cycles", "2", "--reference", str(EXAMPLE), "--quiet"]) == 0
+    assert main(["simulate", "--out", str(out), "--cycles", "2", "--reference", str(EXAMPLE),
+                 "--gains", str(RESIDUAL_GAINS), "--quiet"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert not summary["fell"] and summary["cycles_completed"] == 2
     assert summary["reference"] == "subject simulated_walker"
@@ -209,7 +213,7 @@ def test_compare_measures_the_prosthesis_against_the_subject(tmp_path):
     out = tmp_path / "compare"
     hydraulic = REPO / "src" / "amputee_gait" / "data" / "prosthesis_hydraulic.json"
     assert main(["compare", "--out", str(out), "--cycles", "2", "--prosthesis", str(hydraulic),
-                 "--reference", str(EXAMPLE), "--quiet"]) == 0
+                 "--gains", str(RESIDUAL_GAINS), "--reference", str(EXAMPLE), "--quiet"]) == 0
     comparison = json.loads((out / "comparison.json").read_text())
     assert comparison["reference"] == "subject simulated_walker"
     for walk in ("normal", "hydraulic"):

@@ -2,7 +2,7 @@
 
     python tools/write_subject_example.py --out examples/subject_kinematics.csv --force
 
-The "subject" is the shipped self-balanced walker (``data/self_balanced_gains.json``),
+The "subject" is the shipped self-balanced walker (the default gains, ``data/default_gains.json``),
 simulated by ``amputee-gait simulate`` for ``--cycles`` gait cycles; its strides after
 the first (as the run's metrics and ``export --format csv`` cut them: heel strike to
 heel strike of each foot) are time-normalised to 0-100 % and written, ``--strides``
@@ -23,16 +23,16 @@ from pathlib import Path
 
 import numpy as np
 
+from amputee_gait.control.gains_file import DEFAULT_GAINS
 from amputee_gait.conventions import JOINT_KINDS, SIDES
 from amputee_gait.errors import AmputeeGaitError, ConfigError
 from amputee_gait.gait.metrics import N_PERCENT, stride_normalised
 from amputee_gait.interop.gait_lab_csv import ANGLE_NAMES, analysed_strides
 from amputee_gait.interop.run_input import load_run
-from amputee_gait.io import DATA_DIR, atomic_write_bytes
+from amputee_gait.io import atomic_write_bytes
 from amputee_gait.walking.runs import run_normal_walk
 
 REPO = Path(__file__).resolve().parents[1]
-GAINS = DATA_DIR / "self_balanced_gains.json"
 
 
 def example_text(run_dir: Path, strides: int) -> str:
@@ -56,7 +56,7 @@ def example_text(run_dir: Path, strides: int) -> str:
     lines = [
         "# One subject's stride-normalised sagittal kinematics: amputee-gait's subject-kinematics format",
         "# (README, 'Your subject as the reference'). Made by tools/write_subject_example.py: the shipped",
-        "# self-balanced walker (data/self_balanced_gains.json) simulated by `amputee-gait simulate`, its strides",
+        "# self-balanced walker (the default gains, data/default_gains.json) simulated by `amputee-gait simulate`, its strides",
         "# after the first time-normalised to 0-100 % from each foot's heel strike. Clinical signs, degrees.",
         "# subject = simulated_walker",
         f"# cycle_s = {np.mean(durations):.4f}",
@@ -71,7 +71,7 @@ def example_text(run_dir: Path, strides: int) -> str:
 
 def write_example(out: Path, cycles: int, strides: int) -> None:
     with tempfile.TemporaryDirectory() as folder:
-        run_normal_walk(Path(folder), gains=GAINS, cycles=cycles, show_progress=False)
+        run_normal_walk(Path(folder), gains=DEFAULT_GAINS, cycles=cycles, show_progress=False)
         atomic_write_bytes(out, example_text(Path(folder), strides).encode("utf-8"))
 
 
