@@ -127,12 +127,13 @@ def test_shipped_model_mass_equals_default_subject_mass():
     assert model.total_mass_kg == pytest.approx(Subject().mass_kg + N_ROOT_LINKS * TINY_MASS_KG, abs=1e-9)
 
 
-@pytest.mark.parametrize(("mass_kg", "height_m"), [(48.0, 1.52), (75.0, 1.80), (110.0, 1.95)])
+@pytest.mark.parametrize(("mass_kg", "height_m"), [(50.0, 1.52), (75.0, 1.80), (110.0, 1.95)])
 def test_generated_model_mass_equals_subject_mass(tmp_path, mass_kg, height_m):
     path = tmp_path / "subject.urdf"
     write_urdf(build_normal_robot(Subject(mass_kg=mass_kg, height_m=height_m)), path)
     model = load_model(path)
-    assert model.total_mass_kg == pytest.approx(mass_kg + N_ROOT_LINKS * TINY_MASS_KG, abs=1e-9)
+    # the root links' tiny masses scale with the body, as every other mass
+    assert model.total_mass_kg == pytest.approx(mass_kg * (1 + N_ROOT_LINKS * TINY_MASS_KG / 75.0), abs=1e-9)
     # the root links are negligible: within 1e-5 of the body mass
     assert abs(model.total_mass_kg - mass_kg) < 1e-5 * mass_kg
 
@@ -143,6 +144,10 @@ def test_generated_model_mass_equals_subject_mass(tmp_path, mass_kg, height_m):
         ({"mass_kg": 0.0}, "mass_kg"),
         ({"mass_kg": -75.0}, "mass_kg"),
         ({"mass_kg": 7500.0}, "mass_kg"),  # grams given as kg
+        ({"mass_kg": 49.9}, "mass_kg"),  # outside the validated range 50..110 kg
+        ({"mass_kg": 110.1}, "mass_kg"),
+        ({"height_m": 1.49}, "height_m"),  # outside the validated range 1.50..2.00 m
+        ({"height_m": 2.01}, "height_m"),
         ({"mass_kg": math.nan}, "mass_kg"),
         ({"mass_kg": "75"}, "mass_kg"),
         ({"height_m": 180.0}, "height_m"),  # centimetres given as metres

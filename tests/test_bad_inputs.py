@@ -21,6 +21,7 @@ import pytest
 
 from amputee_gait.cli import main
 from amputee_gait.control.gains_file import DEFAULT_GAINS, load_gains_file
+from amputee_gait.model.anthropometry import REFERENCE_BODY
 from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
 
 GAINS = json.loads(DEFAULT_GAINS.read_text())
@@ -83,7 +84,11 @@ GAINS_CASES = [
     ("controller.gains.stiffness_nm_per_rad", [-1.0] * 7, "controller.gains.stiffness_nm_per_rad"),
     ("controller.gains.stiffness_nm_per_rad", [True] * 7, "controller.gains.stiffness_nm_per_rad"),
     ("controller.hat_mode", "hands", "controller.hat_mode = 'hands': expected one of 'residual', 'stance_hip'"),
-    ("controller.cycle_s", 0.1, "controller.cycle_s = 0.1: expected a finite number in [0.3, 5] s or null"),
+    # dimensionless: 0.3..5 s for the reference subject, over its sqrt(L/g) = 0.312 s
+    ("controller.cycle_s", 0.1, ("controller.cycle_s = 0.1: expected a finite number in [0.962014, 16.0336] s per "
+     "sqrt(L/g) or null")),
+    ("form", ..., 'form is missing: expected "dimensionless" (every number is its declared unit over its body scale'),
+    ("form", "absolute", "form = 'absolute': expected \"dimensionless\""),
     ("controller.hat_gain", 3.0, "controller.hat_gain: unknown key"),
     ("controller.gains.k_hip", 3.0, "controller.gains.k_hip: unknown key"),
     ("gains_version", 2, "gains_version: unknown top-level key"),
@@ -106,7 +111,10 @@ def test_a_bad_gains_file_is_refused(tmp_path, capsys, key, value, message):
 
 PROSTHESIS_CASES = [
     ("prosthesis.knee_stance", ..., "prosthesis.knee_stance is missing"),
-    ("prosthesis.knee_swing", -5.0, "prosthesis.knee_swing = -5.0: expected a finite number in [0, 1e+08]"),
+    # the hydraulic knee's C in N*s^2/m^2, whose scale is M/L: 1e8 for the reference subject, over 78.6 kg/m
+    ("prosthesis.knee_swing", -5.0, ("prosthesis.knee_swing = -5.0: expected a finite number in [0, 1.272e+06] "
+     "N*s^2/m^2 per M/L")),
+    ("form", "absolute", "form = 'absolute': expected \"dimensionless\""),
     # The old range check skipped every name ending in _rad, which also matched these.
     ("prosthesis.ankle_stiffness_stance_nm_per_rad", -1.0, "prosthesis.ankle_stiffness_stance_nm_per_rad = -1.0"),
     ("prosthesis.ankle_damping_swing_nm_s_per_rad", -1.0, "prosthesis.ankle_damping_swing_nm_s_per_rad = -1.0"),
@@ -118,7 +126,9 @@ PROSTHESIS_CASES = [
     ("prosthesis.knee_stance", True, "prosthesis.knee_stance = true"),
     ("prosthesis.knee_stance", "1e5", "prosthesis.knee_stance = '1e5'"),
     ("prosthesis.friction_regularisation_rad_s", 0.0, "prosthesis.friction_regularisation_rad_s = 0.0"),
-    ("prosthesis.stance_off_n", 80.0, "prosthesis.stance_off_n = 80: expected a force below stance_on_n = 50 N"),
+    # 0.1 BW = 73.6 N for the reference subject, above stance_on_n
+    ("prosthesis.stance_off_n", 0.1, ("prosthesis.stance_off_n = 73.575 N for the reference subject: expected a force "
+     "below stance_on_n = 50 N")),
     ("prosthesis.knee_damping", 1.0, "prosthesis.knee_damping: unknown key"),
     ("design", "x", "design: unknown top-level key"),
     ("prosthesis", ..., "prosthesis is missing"),
@@ -138,7 +148,8 @@ def test_a_bad_prosthesis_file_is_refused(tmp_path, capsys, key, value, message)
 
 def test_a_partial_file_must_name_its_base_and_records_what_it_filled(tmp_path):
     partial = tmp_path / "softer_ankle.json"
-    partial.write_text(json.dumps({"extends": "hydraulic", "prosthesis": {"ankle_rest_rad": 0.05}}))
+    partial.write_text(json.dumps({"form": "dimensionless", "extends": "hydraulic",
+                                   "prosthesis": {"ankle_rest_rad": 0.05}}))
     params, completion = load_prosthesis_parameters(partial)
     shipped, _ = load_prosthesis_parameters(SHIPPED_PROSTHESES["hydraulic"])
     assert params.ankle_rest_rad == 0.05
@@ -148,23 +159,26 @@ def test_a_partial_file_must_name_its_base_and_records_what_it_filled(tmp_path):
     assert "prosthesis.ankle_rest_rad" not in completion["filled_from_base"]
     # A base of its own: a relative path, completed key by key inside nested tables.
     gains = tmp_path / "gains.json"
-    gains.write_text(json.dumps({"extends": "default", "controller": {"gains": {"damping_nm_s_per_rad": [1.0] * 7}}}))
+    gains.write_text(json.dumps({"form": "dimensionless", "extends": "default",
+                                 "controller": {"gains": {"damping_nm_s_per_rad": [1.0] * 7}}}))
     child = tmp_path / "child.json"
-    child.write_text(json.dumps({"extends": "gains.json", "controller": {"phase_reset": True}}))
+    child.write_text(json.dumps({"form": "dimensionless", "extends": "gains.json", "controller": {"phase_reset": True}}))
     params, completion = load_gains_file(child)
     default, _ = load_gains_file()
-    assert params.phase_reset is True and params.gains.damping_nm_s_per_rad == (1.0,) * 7
+    # 1 M*L*sqrt(g*L) of damping, read for the reference subject
+    assert params.phase_reset is True
+    assert params.gains.damping_nm_s_per_rad == (REFERENCE_BODY.factor("N*m*s/rad"),) * 7
     assert params.gains.stiffness_nm_per_rad == default.gains.stiffness_nm_per_rad
     assert completion == {"extends": str(gains), "filled_from_base": [
         "controller.gains.stiffness_nm_per_rad", "controller.gains.damping_nm_s_per_rad", "controller.hat_mode",
         "controller.hat_pitch_target_rad",
         "controller.swing_extra_rad", "controller.balance_velocity_gain_rad_s_per_m",
-        "controller.balance_nominal_speed_m_s", "controller.balance_position_gain_rad_per_m", "controller.cycle_s"]}
+        "controller.balance_nominal_speed_m_s", "controller.cycle_s"]}
 
 
 def test_files_extending_each_other_in_a_circle_are_refused(tmp_path, capsys):
-    (tmp_path / "a.json").write_text(json.dumps({"extends": "b.json", "controller": {}}))
-    (tmp_path / "b.json").write_text(json.dumps({"extends": "a.json", "controller": {}}))
+    (tmp_path / "a.json").write_text(json.dumps({"form": "dimensionless", "extends": "b.json", "controller": {}}))
+    (tmp_path / "b.json").write_text(json.dumps({"form": "dimensionless", "extends": "a.json", "controller": {}}))
     refused(["simulate", "--gains", str(tmp_path / "a.json"), "--out", str(tmp_path / "out"), "--quiet"], capsys,
             "in a circle")
     assert not (tmp_path / "out").exists()
@@ -467,7 +481,7 @@ def test_inputs_refused_before_stay_refused(tmp_path, capsys, monkeypatch, case)
 
 def test_a_walk_from_a_partial_gains_file_records_what_was_filled_in(tmp_path):
     gains = tmp_path / "resync.json"
-    gains.write_text(json.dumps({"extends": "default", "controller": {"phase_reset": True}}))
+    gains.write_text(json.dumps({"form": "dimensionless", "extends": "default", "controller": {"phase_reset": True}}))
     out = tmp_path / "out"
     assert main(["simulate", "--gains", str(gains), "--out", str(out), "--cycles", "1", "--quiet"]) == 0
     summary = json.loads((out / "summary.json").read_text())

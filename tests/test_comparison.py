@@ -11,6 +11,7 @@ from amputee_gait.cli import main
 from amputee_gait.control.prosthesis import ProsthesisParameters
 from amputee_gait.model.prosthetic_model import load_prosthetic_model
 from amputee_gait.walking.comparison import clinical_rows, markdown_clinical
+from amputee_gait.walking.prosthesis_walk import save_prosthesis_parameters
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,7 +30,7 @@ def variant(tmp_path_factory):
 def params_file(tmp_path_factory):
     path = tmp_path_factory.mktemp("params") / "hydraulic.json"
     params = ProsthesisParameters(knee="hydraulic", knee_stance=1e6, knee_swing=2e4)
-    path.write_text(json.dumps({"prosthesis": params.to_dict()}))
+    save_prosthesis_parameters(path, params)
     return path
 
 
@@ -82,6 +83,6 @@ def test_compare_refuses_a_normal_model_and_bad_files(params_file, tmp_path, cap
                  "--quiet"]) == 2
     assert "mechanism frames" in capsys.readouterr().err
     bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps({"prosthesis": {"knee": "hydraulic", "knee_stance": "stiff"}}))
+    bad.write_text(json.dumps({"form": "dimensionless", "prosthesis": {"knee": "hydraulic", "knee_stance": "stiff"}}))
     assert main(["compare", "--out", str(tmp_path / "b"), "--prosthesis", str(bad), "--quiet"]) == 2
     assert "knee_stance" in capsys.readouterr().err

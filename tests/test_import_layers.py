@@ -16,8 +16,10 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "amputee_gait"
 
 LAYERS = (
-    ("errors", "conventions", "vector_layout", "argtypes", "io", "parameter_fields", "run_files", "output_paths"),
-    # shared by everything: errors, constants, strict files (parameter declarations' machinery, run folders)
+    ("errors", "conventions", "vector_layout", "argtypes", "io", "parameter_fields", "body_scaling", "run_files",
+     "output_paths"),
+    # shared by everything: errors, constants, strict files (parameter declarations' machinery and their body
+    # scaling, run folders)
     ("model",),  # the body: anthropometry, URDF building, validation, loading
     ("dynamics",),  # contact, integration, gait events, Pinocchio views
     ("gait", "interop"),  # reference curves and gait-lab metrics; the gait lab's file formats, both ways

@@ -104,17 +104,34 @@ def test_the_result_has_the_documented_keys_and_the_walk_metrics(reference_run):
     assert len(lines) == result["n_evaluations"]
 
 
+def _flat(values: dict, prefix: str = "") -> dict:
+    """A nested dict of numbers and lists as one flat dict of scalars."""
+    flat = {}
+    for key, value in values.items():
+        if isinstance(value, dict):
+            flat.update(_flat(value, f"{prefix}{key}."))
+        elif isinstance(value, (list, tuple)):
+            flat.update({f"{prefix}{key}[{i}]": x for i, x in enumerate(value)})
+        else:
+            flat[prefix + key] = value
+    return flat
+
+
 def test_the_gains_file_is_the_best_controller_and_simulate_reads_it(reference_run, job_file, tmp_path):
     best = json.loads((reference_run / "result.json").read_text())["best_params"]
     job = load_job(job_file)
-    assert load_gains(reference_run / "gains.json") == job.problem.parameterisation.controller_parameters(
-        [best["k_knee"], best["c_knee"]]
-    )
+    # The file is dimensionless: it reads back to the job's numbers, to the last bit.
+    read = _flat(load_gains(reference_run / "gains.json").to_dict())
+    fitted = _flat(job.problem.parameterisation.controller_parameters([best["k_knee"], best["c_knee"]]).to_dict())
+    assert read.keys() == fitted.keys()
+    for key, value in fitted.items():
+        number = isinstance(value, float)
+        assert read[key] == (pytest.approx(value, rel=3e-16, abs=0) if number else value), key
     out = tmp_path / "walk"
     assert cli_main(["simulate", "--gains", str(reference_run / "gains.json"), "--cycles", "2", "--out", str(out),
                      "--quiet"]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["controller"]["gains"]["stiffness_nm_per_rad"][1] == best["k_knee"]
+    assert summary["controller"]["gains"]["stiffness_nm_per_rad"][1] == pytest.approx(best["k_knee"], rel=3e-16)
 
 
 def test_a_job_killed_with_sigkill_resumes_to_the_uninterrupted_result(reference_run, job_file, tmp_path):

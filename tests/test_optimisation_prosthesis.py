@@ -17,6 +17,7 @@ from amputee_gait.control.knees.registry import knee_names, mechanisms
 from amputee_gait.errors import ConfigError
 from amputee_gait.optimisation import commands
 from amputee_gait.optimisation.jobs import load_job
+from amputee_gait.walking.prosthesis_walk import load_prosthesis_parameters
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -102,10 +103,10 @@ def test_a_tiny_design_job_runs_and_compare_reads_its_result(tmp_path, capsys):
     assert main(["optimise", "prosthesis", "--knee", "hydraulic", "--job", str(job), "--out", str(out),
                  "--quiet"]) == 0
     result = json.loads((out / "result.json").read_text())
-    design = json.loads((out / "prosthesis.json").read_text())
-    assert design["prosthesis"]["knee"] == "hydraulic"
-    assert design["prosthesis"]["knee_stance"] == pytest.approx(10 ** result["best_params"]["log10_knee_stance"])
-    assert 10**5.0 <= design["prosthesis"]["knee_stance"] <= 10**5.3
+    design, _ = load_prosthesis_parameters(out / "prosthesis.json")
+    assert design.knee == "hydraulic"
+    assert design.knee_stance == pytest.approx(10 ** result["best_params"]["log10_knee_stance"])
+    assert 10**5.0 <= design.knee_stance <= 10**5.3
     evaluations = [json.loads(line) for line in (out / "evaluations.jsonl").read_text().splitlines()]
     assert len(evaluations) == result["n_evaluations"]
     best = min(evaluations, key=lambda e: e["cost"])
@@ -121,6 +122,6 @@ def test_a_tiny_design_job_runs_and_compare_reads_its_result(tmp_path, capsys):
                  "--quiet"]) == 0
     comparison = json.loads((cmp_out / "comparison.json").read_text())
     entry = comparison["prostheses"]["hydraulic"]
-    assert entry["prosthesis"] == design["prosthesis"]
+    assert entry["prosthesis"] == design.to_dict()  # the shipped model's body is the reference subject's
     assert math.isfinite(entry["knee_mean_abs_diff_deg"])
     assert entry["knee_mean_abs_diff_deg"] == pytest.approx(m["knee_mean_abs_diff_deg"], abs=1e-9)

@@ -10,7 +10,7 @@ import subprocess
 import pytest
 
 from amputee_gait.cli import main
-from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES
+from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
 
 
 @pytest.fixture(scope="module")
@@ -119,7 +119,8 @@ def test_from_scratch_reruns_every_job_and_uses_their_results(tmp_path, monkeypa
         assert design["prosthesis"]["knee"] == knee
         # The design job drove the intact joints with the freshly fitted gains, not the shipped ones.
         assert design["normal_gains"] == str(out / "optimisation" / "normal" / "gains.json")
-        assert comparison["prostheses"][knee]["prosthesis"] == design["prosthesis"]
+        assert comparison["prostheses"][knee]["prosthesis"] == load_prosthesis_parameters(
+            out / "optimisation" / f"prosthesis_{knee}" / "prosthesis.json")[0].to_dict()
         assert (out / "optimisation" / f"prosthesis_{knee}" / "result.json").is_file()
     assert comparison["normal"]["gains"] == str(out / "optimisation" / "normal" / "gains.json")
     assert (out / "report.html").is_file()

@@ -46,6 +46,10 @@ class Field:
         fields: the keys of a ``table``.
         required: a file must give it (else it may be left out and ``default`` is used).
         default: the value of an optional field a file leaves out.
+        factor: what :meth:`check` multiplies a number by: 1 for a value given in ``unit``; a
+            dimensionless file's fields carry the reference body's scale of their declared unit
+            (:func:`~amputee_gait.body_scaling.file_field`), and their bounds are divided by it.
+        setting_factors: the same, per setting name, for a ``settings`` field.
     """
 
     name: str
@@ -61,6 +65,8 @@ class Field:
     fields: tuple[Field, ...] = ()
     required: bool = True
     default: object = None
+    factor: float = 1.0
+    setting_factors: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -103,7 +109,7 @@ class Field:
         return self.maximum is None or value <= self.maximum
 
     def check(self, value, where: str):
-        """``value`` converted (lists to tuples of float, numbers to float), or a ConfigError.
+        """``value`` converted (lists to tuples of float, numbers to float, times ``factor``), or a ConfigError.
 
         Args:
             where: the file and dotted key, e.g. ``"gains file g.json: controller.cycle_s"``.
@@ -121,13 +127,14 @@ class Field:
                 return value
         elif self.kind == "settings":
             if isinstance(value, dict) and all(isinstance(k, str) and _is_number(x) for k, x in value.items()):
-                return {k: float(x) for k, x in value.items()}
+                factors = dict(self.setting_factors)
+                return {k: float(x) * factors.get(k, 1.0) for k, x in value.items()}
         elif self.length is not None:
             if (isinstance(value, (list, tuple)) and len(value) == self.length and all(map(_is_number, value))
                     and all(self.in_range(x) for x in value)):
-                return tuple(float(x) for x in value)
+                return tuple(float(x) * self.factor for x in value)
         elif _is_number(value) and self.in_range(value):
-            return float(value)
+            return float(value) * self.factor
         raise ConfigError(f"{where} = {_shown(value)}: expected {self.accepted()}")
 
 
@@ -152,11 +159,18 @@ def by_name(fields: tuple[Field, ...]) -> dict[str, Field]:
     return {f.name: f for f in fields}
 
 
-def parse_table(data, fields: tuple[Field, ...], source: str, prefix: str) -> dict:
+# How a file gives a field: the declared field, or its form in a scaled file (e.g. dimensionless:
+# body_scaling.file_field), given the field and the values of its table read so far.
+FieldForm = Callable[[Field, dict], Field]
+
+
+def parse_table(data, fields: tuple[Field, ...], source: str, prefix: str, form: FieldForm | None = None) -> dict:
     """Check the object ``data`` (key ``prefix`` of file ``source``) against ``fields``; return its values.
 
     Every field is required (a file that wants defaults says ``extends``);
-    nested tables are checked recursively and returned as dicts.
+    nested tables are checked recursively and returned as dicts. With ``form``,
+    each field is checked as the file gives it (``form(field, values so far)``)
+    and returned in its declared unit.
     """
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: {prefix} = {_shown(data)}: expected an object with keys "
@@ -169,7 +183,8 @@ def parse_table(data, fields: tuple[Field, ...], source: str, prefix: str) -> di
     missing = [f for f in fields if f.required and f.name not in data]
     if missing:
         f = missing[0]
-        raise ConfigError(f"{source}: {dotted(prefix, f.name)} is missing: expected {f.accepted()} ({f.doc}); "
+        shown = form(f, {}) if form else f
+        raise ConfigError(f"{source}: {dotted(prefix, f.name)} is missing: expected {shown.accepted()} ({f.doc}); "
                           'give it, or name the file this one completes with "extends"')
     values = {}
     for f in fields:
@@ -177,8 +192,9 @@ def parse_table(data, fields: tuple[Field, ...], source: str, prefix: str) -> di
             values[f.name] = copy.deepcopy(f.default)
             continue
         where = f"{source}: {dotted(prefix, f.name)}"
-        value = f.check(data[f.name], where)
-        values[f.name] = parse_table(value, f.fields, source, dotted(prefix, f.name)) if f.kind == "table" else value
+        value = (form(f, values) if form else f).check(data[f.name], where)
+        values[f.name] = (parse_table(value, f.fields, source, dotted(prefix, f.name), form) if f.kind == "table"
+                          else value)
     return values
 
 
@@ -221,9 +237,25 @@ def merge_base(data: dict, base: dict, fields: tuple[Field, ...], prefix: str) -
     return merged, filled
 
 
+@dataclass(frozen=True)
+class FileForm:
+    """How a kind of parameter file gives its numbers, and the top-level key that says so.
+
+    Attributes:
+        key, value: every file (and every file it extends) must say ``"key": "value"``.
+        meaning: what that means, for the message to a file that does not say it.
+        field_form: each field as the file gives it (see :func:`parse_table`).
+    """
+
+    key: str
+    value: str
+    meaning: str
+    field_form: FieldForm
+
+
 def read_parameter_file(
     path: Path, section: str, fields: tuple[Field, ...], what: str, read: Callable[[Path], dict],
-    other_keys: tuple[str, ...] = (), shipped: dict[str, Path] | None = None, _chain: tuple[Path, ...] = (),
+    other_keys: tuple[str, ...] = (), shipped: dict[str, Path] | None = None, form: FileForm | None = None,
 ) -> tuple[dict, dict]:
     """The checked ``section`` object of a parameter file, completed from its base if it names one.
 
@@ -234,48 +266,64 @@ def read_parameter_file(
         read: reads a file's JSON object, raising ConfigError naming it.
         other_keys: top-level keys besides ``section`` and ``extends`` (kept for readers, e.g. provenance).
         shipped: names ``extends`` may use for shipped files.
+        form: how the file gives its numbers (None: in the declared units).
 
     Returns:
-        The values, and the completion record: ``{}`` for a complete file, else
-        ``{"extends": base path, "filled_from_base": [dotted keys]}``.
+        The values (in the declared units), and the completion record: ``{}`` for a
+        complete file, else ``{"extends": base path, "filled_from_base": [dotted keys]}``.
     """
     path = Path(path)
+    data, completion = _merged_section(path, section, fields, what, read, other_keys, shipped or {}, form, ())
+    return parse_table(data, fields, f"{what} file {path}", section, form and form.field_form), completion
+
+
+def _merged_section(path, section, fields, what, read, other_keys, shipped, form, chain) -> tuple[dict, dict]:
+    """The ``section`` object of ``path`` as written, completed from its base; and the completion record."""
     source = f"{what} file {path}"
     document = read(path)
-    unknown = [key for key in document if key not in (section, EXTENDS, *other_keys)]
+    top = (section, EXTENDS, *((form.key,) if form else ()), *other_keys)
+    unknown = [key for key in document if key not in top]
     if unknown:
-        known = ", ".join((section, EXTENDS, *other_keys))
-        raise ConfigError(f"{source}: {unknown[0]}: unknown top-level key (known: {known})")
+        raise ConfigError(f"{source}: {unknown[0]}: unknown top-level key (known: {', '.join(top)})")
+    if form and document.get(form.key) != form.value:
+        given = f" = {_shown(document[form.key])}" if form.key in document else " is missing"
+        raise ConfigError(f'{source}: {form.key}{given}: expected "{form.value}" ({form.meaning})')
     if section not in document:
         raise ConfigError(f"{source}: {section} is missing: expected an object with keys "
                           + ", ".join(f.name for f in fields))
     if EXTENDS not in document:
-        return parse_table(document[section], fields, source, section), {}
+        return document[section], {}
     base = document[EXTENDS]
-    names = sorted(shipped or {})
-    hint = f"expected a shipped {what} file ({', '.join(map(repr, names))}) or the path of one, relative to this file"
+    hint = (f"expected a shipped {what} file ({', '.join(map(repr, sorted(shipped)))}) or the path of one, "
+            "relative to this file")
     if not isinstance(base, str) or not base:
         raise ConfigError(f"{source}: {EXTENDS} = {_shown(base)}: {hint}")
-    base_path = (shipped or {}).get(base) or path.parent / base
-    chain = (*_chain, path.resolve())
+    base_path = shipped.get(base) or path.parent / base
+    chain = (*chain, path.resolve())
     if base_path.resolve() in chain:
         raise ConfigError(f"{source}: {EXTENDS} = {base!r}: the files extend each other in a circle")
     try:
-        base_values, _ = read_parameter_file(base_path, section, fields, what, read, other_keys, shipped, chain)
+        base_data, _ = _merged_section(base_path, section, fields, what, read, other_keys, shipped, form, chain)
+        # Checked on its own, so that a fault in the base is reported as the base's.
+        parse_table(base_data, fields, f"{what} file {base_path}", section, form and form.field_form)
     except ConfigError as exc:
         raise ConfigError(f"{source}: {EXTENDS} = {base!r}: {exc}") from None
-    merged, filled = merge_base(document[section], base_values, fields, section)
-    return parse_table(merged, fields, source, section), {"extends": str(base_path), "filled_from_base": filled}
+    merged, filled = merge_base(document[section], base_data, fields, section)
+    return merged, {"extends": str(base_path), "filled_from_base": filled}
 
 
-def markdown_table(fields: tuple[Field, ...], prefix: str = "") -> str:
-    """The fields as a Markdown table (key, accepted values, meaning): the files' documentation."""
+def markdown_table(fields: tuple[Field, ...], prefix: str = "", form: FieldForm | None = None) -> str:
+    """The fields as a Markdown table (key, accepted values, meaning): the files' documentation.
+
+    With ``form``, each field as a file gives it (called with no other values known).
+    """
     rows = []
     for f in fields:
         key = dotted(prefix, f.name)
         if f.kind == "table":
-            rows.append(markdown_table(f.fields, key).split("\n", 2)[2])
+            rows.append(markdown_table(f.fields, key, form).split("\n", 2)[2])
         else:
+            shown = form(f, {}) if form else f
             optional = "" if f.required else f" (optional; default {f.default!r})"
-            rows.append(f"| `{key}` | {f.accepted()}{optional} | {f.doc} |")
+            rows.append(f"| `{key}` | {shown.accepted()}{optional} | {f.doc} |")
     return "| key | accepted | meaning |\n| --- | --- | --- |\n" + "\n".join(rows)

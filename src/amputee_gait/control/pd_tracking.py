@@ -70,6 +70,7 @@ from ..gait.reference import GaitReference
 from ..model.gait_model import GaitModel
 from ..parameter_fields import check_values, parse_table
 from ..vector_layout import vector_layout
+from .body_scaling import for_body
 from .parameter_declarations import ACTUATED, CONTROLLER_FIELDS, GAINS_FIELDS, HAT_MODES
 
 # ACTUATED as the kernel walks it: per side, hip-knee-ankle (hip first), then the HAT.
@@ -250,9 +251,15 @@ def pd_damping(params, damping):
 
 
 class PDTrackingController:
-    """The :class:`~amputee_gait.dynamics.simulation.Controller` of the normal walk (eq. 4)."""
+    """The :class:`~amputee_gait.dynamics.simulation.Controller` of the normal walk (eq. 4).
+
+    ``parameters`` and the reference's timing are the reference subject's; the
+    controller plays them scaled to ``gait_model``'s body (:mod:`.body_scaling`).
+    """
 
     def __init__(self, gait_model: GaitModel, reference: GaitReference, parameters: PDTrackingParameters):
+        parameters = for_body(parameters, CONTROLLER_FIELDS, gait_model.body)
+        reference = reference.for_body(gait_model.body)
         self.parameters = parameters
         self.reference = reference
         self._model = gait_model.model

@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..model.gait_model import GaitModel
 from ..parameter_fields import check_values, parse_table
+from .body_scaling import for_body, prosthesis_unit
 from .knees.geometry import KneeGeometry, extension_stop_damping
 from .knees.leg_kernel import LEG
 from .knees.registry import mechanisms
@@ -88,8 +89,9 @@ class ProsthesisParameters:
 
 def _check_hysteresis(values: dict, where: str) -> None:
     if not values["stance_off_n"] < values["stance_on_n"]:
-        raise ConfigError(f"{where}stance_off_n = {values['stance_off_n']:g}: expected a force below stance_on_n = "
-                          f"{values['stance_on_n']:g} N (the stance switch's hysteresis)")
+        # In N for the reference subject, as every value in memory (a file's are dimensionless).
+        raise ConfigError(f"{where}stance_off_n = {values['stance_off_n']:g} N for the reference subject: expected a "
+                          f"force below stance_on_n = {values['stance_on_n']:g} N (the stance switch's hysteresis)")
 
 
 def _checked_settings(knee: str, settings: dict, where: str) -> dict[str, float]:
@@ -130,9 +132,13 @@ class StanceSwitch:
 
 
 class ProsthesisController:
-    """Torques of the prosthetic knee and ankle; ``update`` feeds the sensors to the phase logic."""
+    """Torques of the prosthetic knee and ankle; ``update`` feeds the sensors to the phase logic.
+
+    ``parameters`` are the reference subject's, played scaled to ``gait_model``'s body (:mod:`.body_scaling`).
+    """
 
     def __init__(self, gait_model: GaitModel, side: str, parameters: ProsthesisParameters):
+        parameters = for_body(parameters, PROSTHESIS_FIELDS, gait_model.body, prosthesis_unit)
         self.side = side
         self.parameters = parameters
         self.mechanism = mechanisms()[parameters.knee]

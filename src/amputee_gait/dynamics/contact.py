@@ -29,6 +29,17 @@ its start (a first-order operator split), and held through the RK4 stages.
 mu blends from mu_static to mu_dynamic as the point's speed crosses
 ``static_speed_m_s`` over ``+-static_band_m_s`` (a cubic smoothstep), so the
 limit is continuous in the state.
+
+**Whose constants.** Table 1's constants are the heel pad and shoe of one
+subject, not the floor: a 15 kN/m point stiffness sinks a standing foot ~1 cm,
+which is soft tissue and sole, and the floor under them is rigid. So they scale
+with the subject (:meth:`ContactParameters.for_body`, Hof 1996): K_G and k_t
+with M g / L, c_max and c_t with M sqrt(g / L), h with L, the friction speeds
+with sqrt(g L), mu not at all. A heavier subject then sinks as far, relative to
+its size, as the reference subject does, and a body of another size walks the
+same gait in dimensionless terms (tests/test_body_scaling.py). Held fixed
+(everything else scaled), the same constants sink a 110 kg foot 47 % deeper,
+and the shipped gains' knee RMS error went from 0.5 to 32.7 deg (110 kg, 1.50 m).
 """
 
 from __future__ import annotations
@@ -38,14 +49,16 @@ from dataclasses import dataclass, fields
 import numba
 import numpy as np
 
+from ..body_scaling import BodyScale, scaled_dataclass, with_unit
 from ..conventions import N_CONTACTS, SIDES
 from ..errors import ConfigError
+from ..model.anthropometry import REFERENCE_BODY
 from ..vector_layout import vector_layout
 
 
 @dataclass(frozen=True)
 class ContactParameters:
-    """Foot-ground contact constants (defaults: paper Table 1, plus the bristle).
+    """Foot-ground contact constants (defaults: paper Table 1, plus the bristle, for the reference subject).
 
     Attributes:
         stiffness_n_per_m: K_G, normal stiffness per contact point, N/m.
@@ -59,15 +72,15 @@ class ContactParameters:
         tangential_damping_n_s_per_m: c_t, damping of the bristle while sticking, N*s/m.
     """
 
-    stiffness_n_per_m: float = 1.5e4
-    damping_max_n_s_per_m: float = 1500.0
-    damping_depth_m: float = 0.01
-    mu_static: float = 0.8
-    mu_dynamic: float = 0.2
-    static_speed_m_s: float = 0.05
-    static_band_m_s: float = 0.01
-    tangential_stiffness_n_per_m: float = 1.0e5
-    tangential_damping_n_s_per_m: float = 300.0
+    stiffness_n_per_m: float = with_unit(1.5e4, "N/m")
+    damping_max_n_s_per_m: float = with_unit(1500.0, "N*s/m")
+    damping_depth_m: float = with_unit(0.01, "m")
+    mu_static: float = with_unit(0.8, "")
+    mu_dynamic: float = with_unit(0.2, "")
+    static_speed_m_s: float = with_unit(0.05, "m/s")
+    static_band_m_s: float = with_unit(0.01, "m/s")
+    tangential_stiffness_n_per_m: float = with_unit(1.0e5, "N/m")
+    tangential_damping_n_s_per_m: float = with_unit(300.0, "N*s/m")
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
@@ -77,6 +90,10 @@ class ContactParameters:
             raise ConfigError("contact parameters damping_depth_m and tangential_stiffness_n_per_m must be > 0")
         if self.static_band_m_s >= self.static_speed_m_s:
             raise ConfigError("contact parameter static_band_m_s must be smaller than static_speed_m_s")
+
+    def for_body(self, body: BodyScale) -> ContactParameters:
+        """These constants, the reference subject's, scaled to ``body`` by their units (the same for that subject)."""
+        return scaled_dataclass(self, body, REFERENCE_BODY)
 
     def as_array(self) -> np.ndarray:
         """The parameters packed for :func:`foot_contact` (layout ``_C``: the fields in order)."""

@@ -31,6 +31,7 @@ import pinocchio as pin
 
 from ..conventions import SIDES
 from ..errors import ConfigError
+from ..model.anthropometry import REFERENCE_BODY
 from ..model.gait_model import GaitModel
 from .contact import ContactParameters, FeetContact, feet_contact
 from .events import GaitEvent, GaitEventDetector
@@ -88,7 +89,8 @@ class SimulationOptions:
         duration_s: simulated time, s.
         record_interval_s: sampling interval of the recorded trajectory, s
             (rounded to a whole number of steps).
-        fall_hip_height_m: the walk has fallen when the hip is lower than this, m.
+        fall_hip_height_m: the walk has fallen when the hip is lower than this, m, for the reference
+            subject's leg (0.954 m); scaled to the model's leg length, as every length.
         fall_pitch_rad: ... or when the HAT leans more than this either way, rad.
         stop_after_strides: end the walk early once the right foot has completed
             this many strides (heel strike to heel strike); None: run the full duration.
@@ -172,14 +174,17 @@ class SimulationResult:
 class Simulator:
     """Simulation of a :class:`GaitModel` under a :class:`Controller`, by either integrator.
 
-    :meth:`step` uses ``integrator``; :meth:`run` sets it from its options.
+    :meth:`step` uses ``integrator``; :meth:`run` sets it from its options. ``contact=None`` is
+    Table 1's contact scaled to the model's body, as are the gait events' thresholds
+    (:meth:`~.contact.ContactParameters.for_body`, :meth:`~.events.GaitEventDetector.for_body`).
     """
 
     def __init__(self, gait_model: GaitModel, controller: Controller, contact: ContactParameters | None = None,
                  integrator: str = LINEARLY_IMPLICIT):
         self.gait_model = gait_model
         self.controller = controller
-        self.contact = contact or ContactParameters()
+        # Table 1's constants are the reference subject's heel pad and shoe: scaled to this body (contact.py).
+        self.contact = contact or ContactParameters().for_body(gait_model.body)
         model = gait_model.model
         self.model = model
         self.data = model.createData()
@@ -314,7 +319,7 @@ class Simulator:
         vs = np.empty((n_rec, nq))
         taus = np.empty((n_rec, nq))
         grfs = np.empty((n_rec, len(SIDES), 2))
-        detector = GaitEventDetector()
+        detector = GaitEventDetector.for_body(self.gait_model.body)
         detector.prime(initially_loaded or {})
         q = np.array(q0, dtype=float)
         v = np.array(v0, dtype=float)
@@ -324,6 +329,7 @@ class Simulator:
         progress_every = max(1, n_steps // 100)
         right_strikes = 0
         last_strike, min_stride = -math.inf, options.min_stride_s
+        fall_hip_height_m = options.fall_hip_height_m * self.gait_model.body.ratio("m", REFERENCE_BODY)
         hip_z = self.gait_model.q_index("root_z")
         pitch = self.gait_model.q_index("root_pitch")
         with np.errstate(all="ignore"):
@@ -345,7 +351,7 @@ class Simulator:
                     if not math.isfinite(q @ q + v @ v) or abs(q[hip_z]) > 1e3:
                         status, reason = "diverged", f"non-finite or runaway state at t = {t:.4f} s"
                         break
-                    if q[hip_z] < options.fall_hip_height_m or abs(q[pitch]) > options.fall_pitch_rad:
+                    if q[hip_z] < fall_hip_height_m or abs(q[pitch]) > options.fall_pitch_rad:
                         status = "fell"
                         reason = (
                             f"hip height {q[hip_z]:.3f} m, HAT pitch {math.degrees(q[pitch]):.1f} deg"

@@ -31,14 +31,16 @@ import math
 import numbers
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
 
+from ..body_scaling import BodyScale
 from ..conventions import JOINT_KINDS, SIDES
 from ..errors import GaitReferenceError
+from ..model.anthropometry import REFERENCE_BODY
 
 DATA_DIR = Path(__file__).resolve().parents[1] / "data"
 SHIPPED = {"winter1991": "reference_winter1991.json", "winter_a1": "reference_winter_a1.json"}
@@ -383,6 +385,9 @@ class GaitReference:
             (multiply by m g for N): 'ap' (+ forward), 'vertical' (+ up); may be empty.
         fit_errors: (RMS, max abs) fit error per file column, in the column's
             units (deg or BW, as its name says).
+        body: the body whose timing ``cycle_s`` and ``speed_m_s`` are: the reference
+            subject's for a loaded reference (its subjects' gait, Winter's, is played as
+            that subject's); :meth:`for_body` re-times it for another.
     """
 
     name: str
@@ -393,6 +398,7 @@ class GaitReference:
     sd: Mapping[str, FourierCurve] = field(default_factory=dict)
     grf: Mapping[str, FourierCurve] = field(default_factory=dict)
     fit_errors: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    body: BodyScale = REFERENCE_BODY
     _coefficients: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -411,6 +417,16 @@ class GaitReference:
             coefficients[row, 1 + n : 1 + n + curve.n_harmonics] = curve.b
         coefficients.setflags(write=False)
         object.__setattr__(self, "_coefficients", coefficients)
+
+    def for_body(self, body: BodyScale) -> GaitReference:
+        """The same gait timed for ``body`` (Hof 1996): cycle in sqrt(L/g), speed in sqrt(g L); angles and BW unchanged.
+
+        Itself when ``body`` is already its body, so re-timing twice is harmless.
+        """
+        if body == self.body:
+            return self
+        speed = None if self.speed_m_s is None else self.speed_m_s * body.ratio("m/s", self.body)
+        return replace(self, cycle_s=self.cycle_s * body.ratio("s", self.body), speed_m_s=speed, body=body)
 
     def coefficient_array(self) -> np.ndarray:
         """All joint coefficients in one read-only float64 array, for compiled kernels.

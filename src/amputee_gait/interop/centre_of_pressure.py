@@ -79,7 +79,7 @@ def centre_of_pressure(points_m, normal_n, friction_n):
 def contact_point_states(gait_model: GaitModel, result: SimulationResult,
                          parameters: ContactParameters | None = None) -> tuple[np.ndarray, np.ndarray]:
     """World positions (T, 2, 5, 3) and normal forces (T, 2, 5) of every contact point at every sample."""
-    params = (parameters or ContactParameters()).as_array()
+    params = (parameters or ContactParameters().for_body(gait_model.body)).as_array()
     model, data = gait_model.model, gait_model.model.createData()
     q = result.q[:, [result.column(n) for n in gait_model.joint_names]]
     v = result.v[:, [result.column(n) for n in gait_model.joint_names]]

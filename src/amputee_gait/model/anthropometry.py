@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..body_scaling import BodyScale
 from ..errors import ModelError
 
 
@@ -55,6 +56,27 @@ HIP_WIDTH_FRAC = 0.191
 # tables; 0.25 puts the heel 6.8 cm behind the malleolus for a 1.80 m subject,
 # as in van den Bogert's gait2d foot (heel at -0.06 m, toe 0.15-0.20 m ahead).
 HEEL_BEHIND_ANKLE_FRAC = 0.25
+# Leg length (hip joint centre to sole, standing) / height: thigh + shank + ankle height.
+LEG_LENGTH_FRAC = SEGMENTS["thigh"].length_frac_height + SEGMENTS["shank"].length_frac_height + ANKLE_HEIGHT_FRAC
+# The subjects the shipped gains and designs are validated on when scaled to them
+# (tests/test_body_scaling.py walks a grid spanning them): closed ranges.
+VALIDATED_RANGES = {"mass_kg": (50.0, 110.0, "kg", "g"), "height_m": (1.50, 2.00, "m", ".2f")}
+
+
+def check_validated(mass_kg: float, height_m: float, where: str, slack: float = 0.0) -> None:
+    """Refuse a subject outside :data:`VALIDATED_RANGES`, naming the field and its range (one line).
+
+    Args:
+        slack: relative tolerance at the bounds, for figures read back off a model (a 1.50 m
+            subject's model gives 1.4999999999999998 m).
+    """
+    for name, value in (("mass_kg", mass_kg), ("height_m", height_m)):
+        low, high, unit, shown_as = VALIDATED_RANGES[name]
+        if (not isinstance(value, (int, float)) or isinstance(value, bool)
+                or not low * (1 - slack) <= float(value) <= high * (1 + slack)):
+            shown = f"{value:.4g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else repr(value)
+            raise ModelError(f"{where}{name} = {shown}: expected a number in the validated range {low:{shown_as}}.."
+                             f"{high:{shown_as}} {unit} (the subjects the shipped gains are tested on when scaled to them)")
 
 
 @dataclass(frozen=True)
@@ -87,15 +109,7 @@ class Subject:
     height_m: float = 1.80
 
     def __post_init__(self) -> None:
-        for name, value, low, high in (
-            ("mass_kg", self.mass_kg, 10.0, 300.0),
-            ("height_m", self.height_m, 0.5, 2.5),
-        ):
-            if not isinstance(value, (int, float)) or not low <= float(value) <= high:
-                raise ModelError(
-                    f"subject {name}={value!r} is outside the range {low}..{high}; "
-                    "give a body mass in kg and a standing height in m"
-                )
+        check_validated(self.mass_kg, self.height_m, "subject ")
 
     def segment(self, name: str) -> Segment:
         """Return the dimensional parameters of segment ``name`` (hat, thigh, shank, foot)."""
@@ -115,7 +129,23 @@ class Subject:
         return ANKLE_HEIGHT_FRAC * self.height_m
 
     @property
+    def leg_length_m(self) -> float:
+        """Hip joint centre to sole standing, m, summed as :func:`~.gait_model.load_model` reads it off a URDF."""
+        return self.segment("thigh").length_m + self.segment("shank").length_m + self.ankle_height_m
+
+    @property
+    def body_scale(self) -> BodyScale:
+        """The subject's mass and leg length, computed as they are read back from its generated model."""
+        return BodyScale(self.segment("hat").mass_kg / SEGMENTS["hat"].mass_frac, self.leg_length_m)
+
+    @property
     def hip_half_width_m(self) -> float:
         """Lateral distance of each hip joint from the midline (drawing only: the
         joint axes are parallel to y, so it does not enter the sagittal dynamics)."""
         return 0.25 * HIP_WIDTH_FRAC * self.height_m
+
+
+# The subject the shipped models, gains and designs were made for, and the body every
+# parameter in memory and in job files is expressed for (the declared ranges are its).
+REFERENCE_SUBJECT = Subject()
+REFERENCE_BODY = REFERENCE_SUBJECT.body_scale

@@ -3,7 +3,8 @@
 ``model normal`` builds the 7-segment biped of a subject of given mass and
 height from Dempster's segment fractions (:mod:`.anthropometry`); ``model
 prosthesis`` edits a normal model into a transfemoral one, every field of
-:class:`~.prosthesis_geometry.ProsthesisGeometry` a flag. ``--out`` is required and
+:class:`~.prosthesis_geometry.ProsthesisGeometry` a flag (its default scaled to
+the base model's body). ``--out`` is required and
 an existing file is replaced only with ``--force``: the shipped models are the
 ones the shipped gains and prostheses were fitted for.
 """
@@ -35,8 +36,10 @@ def add_model_parser(subparsers) -> argparse.ArgumentParser:
         if f.name == "side":
             prosthesis.add_argument(flag, choices=("right", "left"), default=defaults.side, help="prosthetic leg")
         else:
-            prosthesis.add_argument(flag, type=float, default=getattr(defaults, f.name),
-                                    help=f"default {getattr(defaults, f.name)}")
+            # None: the default, scaled to the base's body (see run_model_prosthesis).
+            prosthesis.add_argument(flag, type=float, default=None,
+                                    help=f"default {getattr(defaults, f.name)} {f.metadata['unit']} for a 75 kg, "
+                                    "1.80 m subject, scaled to the base model's body")
     for p in (normal, prosthesis):
         p.add_argument("--out", type=Path, required=True, help="the URDF file to write")
         p.add_argument("--force", action="store_true", help="replace --out if it exists")
@@ -63,11 +66,17 @@ def run_model_normal(args) -> int:
 
 def run_model_prosthesis(args) -> int:
     """Handler of ``model prosthesis``."""
-    from .gait_model import resolve_model_path
+    from ..body_scaling import scaled_dataclass
+    from .anthropometry import REFERENCE_BODY
+    from .gait_model import load_model
     from .prosthesis_urdf import write_prosthesis_urdf
 
     _check_out(args)
-    geometry = ProsthesisGeometry(**{f.name: getattr(args, f.name) for f in dataclasses.fields(ProsthesisGeometry)})
-    write_prosthesis_urdf(resolve_model_path(args.base), args.out, geometry)
+    base = load_model(args.base)
+    # The default prosthesis is the reference subject's, fitted to this body; flags given replace its values.
+    geometry = scaled_dataclass(ProsthesisGeometry(side=args.side), base.body, REFERENCE_BODY)
+    given = {f.name: getattr(args, f.name) for f in dataclasses.fields(ProsthesisGeometry)
+             if getattr(args, f.name) is not None}
+    write_prosthesis_urdf(base.path, args.out, dataclasses.replace(geometry, **given))
     print(f"wrote {args.out}")
     return 0

@@ -17,8 +17,10 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ..body_scaling import BodyScale
 from ..conventions import CONTACT_FRAMES, JOINT_AXES, N_CONTACTS, SIDES
 from ..errors import ModelError
+from .anthropometry import LEG_LENGTH_FRAC, SEGMENTS, check_validated
 
 # A wheel carries the top-level urdf/ inside the package; a source checkout
 # (editable install) reads it where it is.
@@ -151,6 +153,8 @@ class GaitModel:
         foot_joint_ids: Pinocchio joint id of each foot's ankle, by side.
         contact_points_local: (2, 5, 3) contact points in the foot joint frame,
             [right, left] x heel..toe, metres.
+        body: the subject's mass and leg length (:func:`body_scale_of`), the units every
+            parameter is scaled to for this model (:mod:`~amputee_gait.body_scaling`).
     """
 
     path: Path
@@ -158,6 +162,7 @@ class GaitModel:
     joint_names: tuple[str, ...]
     foot_joint_ids: dict[str, int]
     contact_points_local: np.ndarray
+    body: BodyScale
     _q_index: dict[str, int] = field(repr=False, default_factory=dict)
 
     def q_index(self, joint: str) -> int:
@@ -211,4 +216,29 @@ def load_model(model: str | Path = "normal", required_links: tuple[str, ...] = (
             if fr.parentJoint != foot_ids[side]:
                 raise ModelError(f"{path}: frame {frame!r} is not attached to the {side} foot")
             local[s, i] = fr.placement.translation
-    return GaitModel(path, pmodel, tuple(names), foot_ids, local, q_index)
+    body = body_scale_of(pmodel, local)
+    # Refused here, before any command starts work: outside this range the scaled gains are not validated.
+    check_validated(body.mass_kg, body.leg_length_m / LEG_LENGTH_FRAC,
+                    f"{path}: its subject (mass read off the HAT, height off the legs): ", slack=1e-12)
+    return GaitModel(path, pmodel, tuple(names), foot_ids, local, body, q_index)
+
+
+def body_scale_of(pmodel: pin.Model, contact_points_local: np.ndarray) -> BodyScale:
+    """The subject's body mass and leg length, read off a biped.
+
+    The mass is the HAT's over its Dempster fraction (0.678 of the body): the one
+    segment every model of a subject shares, with or without a prosthesis (whose
+    masses are a device's, not the body's). The leg length is the standing hip
+    height, hip joint centre to the lowest sole point with every joint at zero,
+    of the longer leg (the one a standing body rests on). For a model written by
+    ``amputee-gait model`` both equal the subject's own to the last bit
+    (:attr:`~.anthropometry.Subject.body_scale` sums them in the same order).
+    """
+    hat = pmodel.inertias[pmodel.getJointId("root_pitch")].mass
+    legs = []
+    for s, side in enumerate(SIDES):
+        z = 0.0
+        for kind in ("hip", "knee", "ankle"):
+            z += pmodel.jointPlacements[pmodel.getJointId(f"{side}_{kind}")].translation[2]
+        legs.append(-(z + min(contact_points_local[s, :, 2])))
+    return BodyScale(float(hat / SEGMENTS["hat"].mass_frac), float(max(legs)))

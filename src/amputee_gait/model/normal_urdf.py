@@ -23,10 +23,12 @@ from yourdfpy import urdf as U
 
 from ..conventions import JOINT_AXES, N_CONTACTS, SIDES
 from ..io import atomic_write_bytes
-from .anthropometry import HEEL_BEHIND_ANKLE_FRAC, Subject
+from .anthropometry import HEEL_BEHIND_ANKLE_FRAC, REFERENCE_SUBJECT, Subject
 
 # Small enough not to matter (1e-6 of the body mass), large enough that MuJoCo
-# accepts the intermediate root bodies as moving bodies.
+# accepts the intermediate root bodies as moving bodies. For the reference subject;
+# scaled with the body (mass, mass x length^2) so that models of every size are
+# exactly similar (tests/test_body_scaling.py).
 TINY_MASS_KG = 1e-4
 TINY_INERTIA_KG_M2 = 1e-8
 
@@ -110,6 +112,9 @@ def build_normal_robot(subject: Subject | None = None, name: str = "normal_biped
     shank = subject.segment("shank")
     foot = subject.segment("foot")
     width = 0.10 * subject.height_m / 1.8  # drawing thickness of the limb boxes
+    mass_ratio = subject.mass_kg / REFERENCE_SUBJECT.mass_kg
+    tiny_mass = TINY_MASS_KG * mass_ratio
+    tiny_inertia = TINY_INERTIA_KG_M2 * mass_ratio * (subject.height_m / REFERENCE_SUBJECT.height_m) ** 2
 
     links = [U.Link(name="world")]
     joints = []
@@ -117,7 +122,7 @@ def build_normal_robot(subject: Subject | None = None, name: str = "normal_biped
         ("root_x", "world", "root_x_link", "prismatic", (1.0, 0.0, 0.0)),
         ("root_z", "root_x_link", "root_z_link", "prismatic", (0.0, 0.0, 1.0)),
     ):
-        links.append(_link(child, TINY_MASS_KG, (0, 0, 0), TINY_INERTIA_KG_M2))
+        links.append(_link(child, tiny_mass, (0, 0, 0), tiny_inertia))
         joints.append(
             _joint(jname, jtype, parent, child, axis=axis,
                    limit=U.Limit(effort=1e4, velocity=100.0, lower=-1e3, upper=1e3))

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..body_scaling import with_unit
 from ..conventions import SIDES
 from ..errors import ModelError
 
@@ -16,6 +17,12 @@ from ..errors import ModelError
 @dataclass(frozen=True)
 class ProsthesisGeometry:
     """The prosthesis: which leg, its inertial parameters and its knee mechanism geometry.
+
+    The defaults fit the reference subject (75 kg, 1.80 m); ``amputee-gait model
+    prosthesis`` scales them to its base model's body (masses with M, lengths
+    with L: :func:`~amputee_gait.body_scaling.scaled_dataclass`), so that a
+    design's coefficients, scaled the same way, act alike on every subject. A real
+    knee unit comes in a few sizes rather than every size: give its figures as flags.
 
     Attributes:
         side: the prosthetic leg, ``"right"`` or ``"left"``.
@@ -34,18 +41,18 @@ class ProsthesisGeometry:
     """
 
     side: str = "right"
-    knee_unit_mass_kg: float = 1.2
-    knee_unit_com_below_knee_m: float = 0.05
-    pylon_mass_kg: float = 0.4
-    pylon_length_m: float | None = None
-    foot_mass_kg: float = 0.9
-    damper_a_m: float = 0.031
-    damper_b_m: float = 0.21
-    crank_radius_m: float = 0.18
-    crank_angle_deg: float = 80.0
-    slider_offset_m: float = 0.04
-    coupler_length_m: float = 0.4
-    spring_seat_above_slider_m: float = 0.2
+    knee_unit_mass_kg: float = with_unit(1.2, "kg")
+    knee_unit_com_below_knee_m: float = with_unit(0.05, "m")
+    pylon_mass_kg: float = with_unit(0.4, "kg")
+    pylon_length_m: float | None = with_unit(None, "m")
+    foot_mass_kg: float = with_unit(0.9, "kg")
+    damper_a_m: float = with_unit(0.031, "m")
+    damper_b_m: float = with_unit(0.21, "m")
+    crank_radius_m: float = with_unit(0.18, "m")
+    crank_angle_deg: float = with_unit(80.0, "deg")
+    slider_offset_m: float = with_unit(0.04, "m")
+    coupler_length_m: float = with_unit(0.4, "m")
+    spring_seat_above_slider_m: float = with_unit(0.2, "m")
 
     def __post_init__(self) -> None:
         if self.side not in SIDES:

@@ -35,7 +35,7 @@ from ..errors import AmputeeGaitError, ConfigError
 from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
 from ..gait.reference import GaitReference, load_reference
 from ..model.gait_model import GaitModel, load_model, shipped_models
-from ..walking.walk import simulate_walk, walk_options
+from ..walking.walk import played_cycle_s, simulate_walk, walk_options
 from .gain_parameters import GainParameterisation, parse_gain_parameters
 from .integration_settings import parse_integration
 from .job_inputs import model_file, reference_file
@@ -84,11 +84,11 @@ class NormalGaitProblem:
     def evaluate(self, x: np.ndarray) -> Evaluation:
         gait_model, reference = _load(self.model, self.reference)
         parameters = self.parameterisation.controller_parameters(x)
-        cycle_s = parameters.cycle_s or reference.cycle_s
+        cycle_s = played_cycle_s(gait_model, reference, parameters)
         options = walk_options(self.cycles, cycle_s, self.dt_s, self.integrator)
         result = simulate_walk(gait_model, reference, parameters, options)
         cost, terms = walk_cost(
-            result, reference, self.weights, gait_model.total_mass_kg, self.cycles, cycle_s,
+            result, reference.for_body(gait_model.body), self.weights, gait_model.total_mass_kg, self.cycles, cycle_s,
             parameters.hat_pitch_target_rad,
         )
         return Evaluation(cost=cost, metrics=terms)

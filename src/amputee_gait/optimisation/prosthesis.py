@@ -41,17 +41,18 @@ from ..control.amputee import INTACT_MODES
 from ..control.gains_file import DEFAULT_GAINS, load_gains, load_gains_file
 from ..control.knees.registry import mechanisms
 from ..control.parameter_declarations import PROSTHESIS_FIELDS
+from ..control.pd_tracking import PDTrackingParameters
 from ..control.prosthesis import ProsthesisParameters
 from ..dynamics.integrators import LARGEST_TESTED_STEP_S
 from ..errors import AmputeeGaitError, ConfigError
 from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
 from ..gait.reference import GaitReference, load_reference
 from ..gait.walk_summary import walk_summary
-from ..io import write_json
 from ..model.gait_model import GaitModel, shipped_models
 from ..model.prosthetic_model import load_prosthetic_model
 from ..parameter_fields import Field, by_name
-from ..walking.prosthesis_walk import DEFAULT_INTEGRATOR, simulate_prosthesis
+from ..walking.prosthesis_walk import DEFAULT_INTEGRATOR, save_prosthesis_parameters, simulate_prosthesis
+from ..walking.walk import played_cycle_s
 from .integration_settings import parse_integration
 from .job_inputs import model_file, reference_file
 from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
@@ -74,8 +75,8 @@ def _load(model: str, reference: str) -> tuple[GaitModel, str, GaitReference]:
 
 
 @lru_cache(maxsize=8)
-def _normal_cycle_s(normal_gains: str, reference: GaitReference) -> float:
-    return load_gains(Path(normal_gains)).cycle_s or reference.cycle_s
+def _normal_gains(normal_gains: str) -> PDTrackingParameters:
+    return load_gains(Path(normal_gains))
 
 
 def field_of(name: str) -> str:
@@ -153,7 +154,7 @@ class ProsthesisDesignProblem:
         walk = simulate_prosthesis(gait_model, side, reference, prosthesis, self.cycles,
                                    normal_gains=self.normal_gains_path, intact=self.intact, dt_s=self.dt_s,
                                    integrator=self.integrator)
-        cycle_s = _normal_cycle_s(str(self.normal_gains_path), reference)
+        cycle_s = played_cycle_s(gait_model, reference, _normal_gains(str(self.normal_gains_path)))
         terms = [(self.weights.knee_weight, walk.knee_mean_abs_diff_deg),
                  (self.weights.ankle_weight, walk.ankle_mean_abs_diff_deg)]
         used = [(w, e) for w, e in terms if w > 0 and math.isfinite(e)]
@@ -188,14 +189,8 @@ class ProsthesisDesignProblem:
         return files
 
     def write_outputs(self, out_dir: Path, x: np.ndarray, provenance: dict) -> list[str]:
-        document = {
-            "prosthesis": self.prosthesis_parameters(x).to_dict(),
-            "model": self.model,
-            "normal_gains": self.normal_gains,
-            "intact": self.intact,
-            "provenance": provenance,
-        }
-        write_json(Path(out_dir) / "prosthesis.json", document)
+        save_prosthesis_parameters(Path(out_dir) / "prosthesis.json", self.prosthesis_parameters(x), model=self.model,
+                                   normal_gains=self.normal_gains, intact=self.intact, provenance=provenance)
         return ["prosthesis.json"]
 
 

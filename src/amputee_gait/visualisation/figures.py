@@ -349,7 +349,8 @@ def write_run_figures(
     if optimisation_dir is not None and not Path(optimisation_dir).is_dir():
         raise ConfigError(f"optimisation folder {optimisation_dir} does not exist")
     out_dir = Path(out_dir) if out_dir is not None else run.directory / "figures"
-    reference = reference or load_reference(run.reference_name)
+    # Timed for the run's body, as the walk and its summary's metrics were.
+    reference = (reference or load_reference(run.reference_name)).for_body(run.gait_model.body)
     figures = {
         "joint_angles": joint_angles_figure(run.result, reference),
         "stick_figure": stick_figure(run.result, run.gait_model, reference),

@@ -11,8 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import __version__
+from ..control.body_scaling import for_body, prosthesis_unit
 from ..control.gains_file import DEFAULT_GAINS, load_gains_file
 from ..control.knees.registry import mechanisms
+from ..control.parameter_declarations import PROSTHESIS_FIELDS
 from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.clinical_measures import compute_clinical_measures
@@ -29,8 +31,8 @@ from .prosthesis_walk import (
     load_prosthesis_parameters,
     simulate_prosthesis,
 )
-from .runs import format_number, progress_bar
-from .walk import simulate_walk, walk_options
+from .runs import body_summary, format_number, progress_bar
+from .walk import played_cycle_s, simulate_walk, walk_options
 
 DEFAULT_PROSTHETIC_MODEL = "transfemoral"
 
@@ -74,11 +76,13 @@ def run_comparison(
     normal, normal_completion = load_gains_file(normal_gains)
     runs = 1 + len(loaded_models) * len(params)
     with progress_bar(runs, show_progress, "walks", unit="walks") as tick:
-        options = walk_options(cycles, normal.cycle_s or reference.cycle_s, integrator=integrator or LINEARLY_IMPLICIT)
+        options = walk_options(cycles, played_cycle_s(normal_model, reference, normal),
+                               integrator=integrator or LINEARLY_IMPLICIT)
         result = simulate_walk(normal_model, reference, normal, options)
-        metrics = compute_metrics(result, reference, normal_model.total_mass_kg)
+        metrics = compute_metrics(result, reference.for_body(normal_model.body), normal_model.total_mass_kg)
         save_trajectory(out_dir / "normal" / "trajectory.npz", result)
-        normal_entry = {"model": str(normal_model.path), "gains": str(normal_gains or DEFAULT_GAINS),
+        normal_entry = {"model": str(normal_model.path), "body": body_summary(normal_model.body),
+                        "gains": str(normal_gains or DEFAULT_GAINS),
                         **({"gains_completion": normal_completion} if normal_completion else {}),
                         **walk_summary(result, metrics), "hat_mode": normal.hat_mode,
                         "clinical": compute_clinical_measures(result, normal_model, metrics.strides).to_dict()}
@@ -109,7 +113,9 @@ def run_comparison(
                     "hat_mode": normal.hat_mode,
                     "clinical": compute_clinical_measures(walk.result, gait_model, walk.metrics.strides,
                                                           affected_side=side).to_dict(),
-                    "prosthesis": prosthesis.to_dict(),
+                    "body": body_summary(gait_model.body),
+                    # As the prosthesis acted: scaled to the model's body (the file's are dimensionless).
+                    "prosthesis": for_body(prosthesis, PROSTHESIS_FIELDS, gait_model.body, prosthesis_unit).to_dict(),
                     **({"prosthesis_completion": completion} if completion else {}),
                 }
                 entries[label] = entry

@@ -9,13 +9,14 @@ and the first stride is left out, as in :mod:`~amputee_gait.gait.metrics`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from ..control.amputee import AmputeeController, TorqueProfile
+from ..control.body_scaling import DIMENSIONLESS, FORM_KEY, PROSTHESIS_FILE_FORM, file_values, prosthesis_unit
 from ..control.gains_file import DEFAULT_GAINS, load_gains
 from ..control.knees.registry import mechanisms
 from ..control.parameter_declarations import PROSTHESIS_FIELDS
@@ -27,10 +28,11 @@ from ..dynamics.simulation import SimulationResult
 from ..errors import ConfigError
 from ..gait.metrics import GaitMetrics, compute_metrics, stride_normalised
 from ..gait.reference import GaitReference
-from ..io import DATA_DIR, read_json
+from ..io import DATA_DIR, read_json, write_json
+from ..model.anthropometry import REFERENCE_BODY
 from ..model.gait_model import GaitModel, load_model
 from ..parameter_fields import read_parameter_file
-from .walk import simulate_walk, simulate_with_controller, walk_options
+from .walk import played_cycle_s, simulate_walk, simulate_with_controller, walk_options
 
 # Every mechanism whose optimised design ships (data/prosthesis_<knee>.json), in table order.
 SHIPPED_PROSTHESES = {
@@ -92,7 +94,7 @@ def normal_torque_profile(
     """Torques of the normal walk under the given gains, averaged over its strides (cached)."""
     gait_model = load_model("normal")
     params = load_gains(Path(normal_gains_path))
-    options = walk_options(PROFILE_CYCLES, params.cycle_s or reference.cycle_s, integrator=integrator)
+    options = walk_options(PROFILE_CYCLES, played_cycle_s(gait_model, reference, params), integrator=integrator)
     result = simulate_walk(gait_model, reference, params, options)
     if result.fell:
         raise ConfigError(f"the normal walk under {normal_gains_path} fails ({result.reason}); no torques to replay")
@@ -114,29 +116,47 @@ def simulate_prosthesis(
     """Simulate ``cycles`` gait cycles of the amputee walk and measure it."""
     gains_path = Path(normal_gains) if normal_gains is not None else DEFAULT_GAINS
     normal: PDTrackingParameters = load_gains(gains_path)
-    profile = normal_torque_profile(str(gains_path), reference, integrator) if intact == "replay" else None
+    profile = None
+    if intact == "replay":
+        # The replayed torques are the shipped normal model's (the reference subject's): scaled to this body.
+        profile = normal_torque_profile(str(gains_path), reference, integrator)
+        torque, time = (gait_model.body.ratio(unit, REFERENCE_BODY) for unit in ("N*m", "s"))
+        profile = replace(profile, torques_nm={j: t * torque for j, t in profile.torques_nm.items()},
+                          stride_s=profile.stride_s * time)
     controller = AmputeeController(gait_model, reference, normal, prosthesis, side=side, intact=intact,
                                    torque_profile=profile)
-    options = walk_options(cycles, normal.cycle_s or reference.cycle_s, dt_s, integrator)
+    options = walk_options(cycles, played_cycle_s(gait_model, reference, normal), dt_s, integrator)
     result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
                                       progress=progress)
-    return ProsthesisWalk(result, compute_metrics(result, reference, gait_model.total_mass_kg), side)
+    metrics = compute_metrics(result, reference.for_body(gait_model.body), gait_model.total_mass_kg)
+    return ProsthesisWalk(result, metrics, side)
 
 
 def load_prosthesis_parameters(path: Path) -> tuple[ProsthesisParameters, dict]:
     """Prosthesis parameters from a file's ``prosthesis`` object; also what its base filled in (``{}`` if complete).
 
-    Every field is required unless the file names the one it completes:
-    ``"extends": "hydraulic"`` (a shipped design) or a path relative to it.
-    ``model``, ``normal_gains``, ``intact`` and ``provenance`` record how the
-    design was made (written by ``optimise prosthesis``) and are not read here.
+    The file says ``"form": "dimensionless"``: every number is divided by its
+    body scale (:mod:`~amputee_gait.control.body_scaling`); the parameters
+    returned are the reference subject's. Every field is required unless the
+    file names the one it completes: ``"extends": "hydraulic"`` (a shipped
+    design) or a path relative to it. ``model``, ``normal_gains``, ``intact``
+    and ``provenance`` record how the design was made (written by ``optimise
+    prosthesis``) and are not read here.
     """
     path = Path(path)
     values, completion = read_parameter_file(
         path, "prosthesis", PROSTHESIS_FIELDS, "prosthesis", lambda p: read_json(p, "prosthesis"),
         other_keys=("model", "normal_gains", "intact", "provenance"), shipped=SHIPPED_PROSTHESES,
+        form=PROSTHESIS_FILE_FORM,
     )
     return ProsthesisParameters.from_dict(values, source=f"prosthesis file {path}"), completion
+
+
+def save_prosthesis_parameters(path: Path, parameters: ProsthesisParameters, **records) -> None:
+    """Write a prosthesis file that :func:`load_prosthesis_parameters` reads (dimensionless), with ``records``
+    (``model``, ``normal_gains``, ``intact``, ``provenance``) beside it."""
+    prosthesis = file_values(parameters.to_dict(), PROSTHESIS_FIELDS, prosthesis_unit)
+    write_json(Path(path), {FORM_KEY: DIMENSIONLESS, "prosthesis": prosthesis, **records})
 
 
 def shipped_prosthesis(kind: str) -> tuple[ProsthesisParameters, dict]:

@@ -17,6 +17,7 @@ from .prosthesis_walk import DEFAULT_INTEGRATOR as PROSTHESIS_INTEGRATOR
 from .prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
 from .push import PUSH_NOTE, PushTestSettings, push_test
 from .runs import format_number, progress_bar
+from .walk import played_cycle_s
 
 
 def run_push_study(
@@ -34,12 +35,12 @@ def run_push_study(
     """
     reference = load_reference()
     normal = load_gains(normal_gains or SELF_BALANCED_GAINS)
-    cycle_s = normal.cycle_s or reference.cycle_s
-    settings.check_fits(cycle_s)
     files = prostheses or list(SHIPPED_PROSTHESES.values())
     loaded = [(path, load_prosthesis_parameters(path)[0]) for path in files]
     prosthetic_model, side = load_prosthetic_model(model)
     normal_model = load_model("normal")
+    cycle_s = played_cycle_s(normal_model, reference, normal)
+    settings.check_fits(cycle_s)
     walks = {}
     with progress_bar(1 + len(loaded), show_progress, "push tests", unit="walks") as tick:
         walks["normal"] = {

@@ -8,7 +8,10 @@ from dataclasses import asdict
 from pathlib import Path
 
 from .. import __version__
+from ..body_scaling import BodyScale
+from ..control.body_scaling import for_body
 from ..control.gains_file import DEFAULT_GAINS, load_gains_file
+from ..control.parameter_declarations import CONTROLLER_FIELDS
 from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.clinical_measures import compute_clinical_measures
@@ -16,8 +19,9 @@ from ..gait.metrics import compute_metrics
 from ..gait.reference import load_reference
 from ..gait.walk_summary import walk_summary
 from ..io import write_json
+from ..model.anthropometry import LEG_LENGTH_FRAC
 from ..model.gait_model import load_model
-from .walk import simulate_walk, walk_options
+from .walk import played_cycle_s, simulate_walk, walk_options
 
 
 def run_normal_walk(
@@ -36,10 +40,9 @@ def run_normal_walk(
     ``reference_map`` names the TOML mapping of a recorded-walk reference's columns (.mot/.sto/.c3d).
     """
     gait_model = load_model(model)
-    ref = load_reference(reference, mapping=reference_map)
+    ref = load_reference(reference, mapping=reference_map).for_body(gait_model.body)
     parameters, completion = load_gains_file(gains)
-    cycle_s = parameters.cycle_s or ref.cycle_s
-    options = walk_options(cycles, cycle_s, dt_s, integrator)
+    options = walk_options(cycles, played_cycle_s(gait_model, ref, parameters), dt_s, integrator)
     with progress_bar(options.duration_s, show_progress, "simulating") as update:
         result = simulate_walk(gait_model, ref, parameters, options, progress=update)
     metrics = compute_metrics(result, ref, gait_model.total_mass_kg)
@@ -51,7 +54,8 @@ def run_normal_walk(
         "model": str(gait_model.path),
         "reference": ref.name,
         "gains": str(gains or DEFAULT_GAINS),
-        "controller": asdict(parameters),
+        "body": body_summary(gait_model.body),
+        "controller": asdict(for_body(parameters, CONTROLLER_FIELDS, gait_model.body)),
         **({"gains_completion": completion} if completion else {}),
         "amputee_gait_version": __version__,
     }
@@ -59,6 +63,11 @@ def run_normal_walk(
     save_trajectory(out_dir / "trajectory.npz", result)
     write_json(out_dir / "summary.json", summary)
     return summary
+
+
+def body_summary(body: BodyScale) -> dict:
+    """The body a walk's parameters were scaled to: mass, leg length, the height it implies (Winter's proportions)."""
+    return {**body.to_dict(), "height_m": body.leg_length_m / LEG_LENGTH_FRAC}
 
 
 @contextmanager

@@ -8,6 +8,11 @@ default the root velocity is instead chosen so that the stance (left) foot's
 lowest contact point is at rest, which is how a real stance foot moves at
 heel strike (``start="stance_foot_fixed"``); ``start="reference_speed"`` gives
 the paper's start.
+
+The controller's parameters and the reference's timing are the reference
+subject's; the controllers and the simulator scale them, and the contact, to
+the model's body (Hof 1996, :mod:`~amputee_gait.control.body_scaling`), and
+:func:`played_cycle_s` gives the cycle a walk is then timed by.
 """
 
 from __future__ import annotations
@@ -23,12 +28,20 @@ from ..dynamics.simulation import SimulationOptions, SimulationResult, Simulator
 from ..errors import ConfigError
 from ..gait.metrics import MIN_STRIDE_FRACTION
 from ..gait.reference import GaitReference
+from ..model.anthropometry import REFERENCE_BODY
 from ..model.gait_model import GaitModel
 
 STARTS = ("stance_foot_fixed", "reference_speed")
 # Simulated time allowed per requested cycle: the walk's own stride may be
 # longer than the reference's, and the run stops as soon as the strides are done.
 TIME_PER_CYCLE_MARGIN = 1.5
+
+
+def played_cycle_s(gait_model: GaitModel, reference: GaitReference, parameters: PDTrackingParameters) -> float:
+    """The gait cycle the controller plays on ``gait_model``'s body, s: the parameters' own or the reference's, scaled."""
+    if parameters.cycle_s is not None:
+        return parameters.cycle_s * gait_model.body.ratio("s", REFERENCE_BODY)
+    return reference.for_body(gait_model.body).cycle_s
 
 
 def walk_options(
@@ -125,6 +138,7 @@ def simulate_with_controller(
     progress=None,
 ) -> SimulationResult:
     """Simulate any controller with a ``reset(phase)`` from the reference pose at right heel strike."""
+    reference = reference.for_body(gait_model.body)  # its speed starts a "reference_speed" walk
     controller.reset(0.0)
     q0, v0 = initial_state(gait_model, reference, hat_pitch_rad, start)
     simulator = Simulator(gait_model, controller, contact)

@@ -1,0 +1,324 @@
+"""Body scaling (Hof 1996): every parameter scales by its declared unit, a body of another size walks the same
+dimensionless gait, and the shipped gains walk every subject of the validated range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import textwrap
+
+import numpy as np
+import pytest
+
+from amputee_gait.body_scaling import BodyScale, dimensions, scale_values, scaled_dataclass, with_unit
+from amputee_gait.cli import main
+from amputee_gait.control.body_scaling import file_values, for_body, prosthesis_unit
+from amputee_gait.control.gains_file import load_gains, save_gains
+from amputee_gait.control.knees.registry import mechanisms
+from amputee_gait.control.parameter_declarations import CONTROLLER_FIELDS, PROSTHESIS_FIELDS
+from amputee_gait.control.pd_tracking import PDTrackingController, PDTrackingParameters
+from amputee_gait.control.prosthesis import ProsthesisParameters
+from amputee_gait.dynamics.contact import ContactParameters
+from amputee_gait.dynamics.events import GaitEventDetector
+from amputee_gait.dynamics.integrators import RK4
+from amputee_gait.dynamics.simulation import SimulationOptions, Simulator
+from amputee_gait.gait.reference import load_reference
+from amputee_gait.model.anthropometry import REFERENCE_BODY, Subject
+from amputee_gait.model.gait_model import URDF_DIR, load_model
+from amputee_gait.model.normal_urdf import build_normal_robot, write_urdf
+from amputee_gait.model.prosthesis_geometry import ProsthesisGeometry
+from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
+from amputee_gait.walking.runs import run_normal_walk
+from amputee_gait.walking.walk import initial_state
+
+G = 9.81
+# Each unit the declarations use, with its scale written out by hand (Hof 1996).
+HOF = {
+    "": lambda m, ll: 1.0,
+    "rad": lambda m, ll: 1.0,
+    "deg": lambda m, ll: 1.0,
+    "kg": lambda m, ll: m,
+    "m": lambda m, ll: ll,
+    "s": lambda m, ll: math.sqrt(ll / G),
+    "m/s": lambda m, ll: math.sqrt(G * ll),
+    "rad/s": lambda m, ll: math.sqrt(G / ll),
+    "N": lambda m, ll: m * G,
+    "N*m": lambda m, ll: m * G * ll,
+    "N*m/rad": lambda m, ll: m * G * ll,
+    "N*m*s/rad": lambda m, ll: m * G * ll * math.sqrt(ll / G),
+    "rad*s/m": lambda m, ll: 1.0 / math.sqrt(G * ll),
+    "rad/m": lambda m, ll: 1.0 / ll,
+    "N/m": lambda m, ll: m * G / ll,
+    "N*s/m": lambda m, ll: m * math.sqrt(G / ll),
+    "N*s^2/m^2": lambda m, ll: m / ll,
+}
+
+
+def _leaves(fields):
+    for f in fields:
+        yield from _leaves(f.fields) if f.kind == "table" else (f,)
+
+
+def _declared_units() -> set[str]:
+    """Every unit a number of the controller, the prosthesis (each knee's), the contact or the geometry has."""
+    units = set()
+    for knee in mechanisms():
+        values = {"knee": knee}
+        for f in _leaves(CONTROLLER_FIELDS + PROSTHESIS_FIELDS):
+            if f.kind == "settings":
+                units |= set(prosthesis_unit(f, values).values())
+            elif f.kind == "number":
+                units.add(prosthesis_unit(f, values) if f in PROSTHESIS_FIELDS else f.unit)
+    for cls in (ContactParameters, ProsthesisGeometry):
+        units |= {f.metadata["unit"] for f in dataclasses.fields(cls) if "unit" in f.metadata}
+    return units
+
+
+def test_every_declared_unit_has_hofs_scale():
+    units = _declared_units()
+    assert units <= set(HOF), f"declared units without a hand-written scale here: {units - set(HOF)}"
+    body = BodyScale(63.0, 0.87)
+    for unit in units:
+        assert body.factor(unit) == pytest.approx(HOF[unit](63.0, 0.87), rel=1e-14), unit
+        assert body.ratio(unit, REFERENCE_BODY) == pytest.approx(
+            HOF[unit](63.0, 0.87) / HOF[unit](REFERENCE_BODY.mass_kg, REFERENCE_BODY.leg_length_m), rel=1e-14), unit
+        assert REFERENCE_BODY.ratio(unit, REFERENCE_BODY) == 1.0  # exactly: the reference subject's walks do not move
+
+
+def test_an_unknown_unit_or_an_undeclared_one_is_refused():
+    for unit in ("N*furlong", "N/m/s", "m^x", "N*s^2/m^2 | N/m | N*m"):
+        with pytest.raises(ValueError, match="unit"):
+            dimensions(unit)
+    new = dataclasses.replace(CONTROLLER_FIELDS[2], name="new_gain", unit="N*m/furlong")
+    with pytest.raises(ValueError, match="'furlong' is not one of"):
+        scale_values({"new_gain": 1.0}, (new,), lambda f, v: f.unit, lambda x, u: x * REFERENCE_BODY.factor(u))
+
+    @dataclasses.dataclass(frozen=True)
+    class Half:
+        declared: float = with_unit(1.0, "N")
+        undeclared: float = 2.0
+
+    with pytest.raises(TypeError, match="undeclared has no declared unit"):
+        scaled_dataclass(Half(), BodyScale(60.0, 0.9), REFERENCE_BODY)
+
+
+def test_the_reference_subject_is_the_shipped_models_and_scales_to_itself_bit_for_bit():
+    for name in ("normal", "transfemoral"):  # a prosthesis' masses are the device's: the HAT gives the body
+        assert load_model(name).body == REFERENCE_BODY == Subject().body_scale
+    assert REFERENCE_BODY.mass_kg == 75.0
+    gains = load_gains()
+    assert for_body(gains, CONTROLLER_FIELDS, REFERENCE_BODY) == gains
+    for path in SHIPPED_PROSTHESES.values():
+        design = load_prosthesis_parameters(path)[0]
+        assert for_body(design, PROSTHESIS_FIELDS, REFERENCE_BODY, prosthesis_unit) == design
+    assert ContactParameters().for_body(REFERENCE_BODY) == ContactParameters()
+    detector = GaitEventDetector.for_body(REFERENCE_BODY)
+    assert (detector.on_threshold_n, detector.off_threshold_n, detector.min_flight_s) == (20.0, 5.0, 0.1)
+    reference = load_reference()
+    assert reference.for_body(REFERENCE_BODY) is reference
+
+
+def test_dimensionless_values_round_trip_to_absolute_ones_for_any_body(tmp_path):
+    body = BodyScale(104.0, 1.01)
+    for fields, unit_of, values in (
+        (CONTROLLER_FIELDS, lambda f, v: f.unit, load_gains().to_dict()),
+        *[(PROSTHESIS_FIELDS, prosthesis_unit, load_prosthesis_parameters(p)[0].to_dict())
+          for p in SHIPPED_PROSTHESES.values()],
+    ):
+        dimensionless = file_values(values, fields, unit_of)
+        absolute = scale_values(dimensionless, fields, unit_of, lambda x, u: x * body.factor(u))
+        back = scale_values(absolute, fields, unit_of, lambda x, u: x / body.factor(u))
+        assert _flat(back) == pytest.approx(_flat(dimensionless), rel=1e-15, abs=0)
+        # the body's absolute values are the reference subject's times the ratio of their scales
+        scaled = for_body(type_of(fields).from_dict(values), fields, body, unit_of).to_dict()
+        assert _flat(absolute) == pytest.approx(_flat(scaled), rel=1e-14, abs=0)
+    # A gains file written and read back gives the same parameters (to the last bit).
+    save_gains(tmp_path / "g.json", load_gains(), {})
+    assert json.loads((tmp_path / "g.json").read_text())["form"] == "dimensionless"
+    assert _flat(load_gains(tmp_path / "g.json").to_dict()) == pytest.approx(
+        _flat(load_gains().to_dict()), rel=3e-16, abs=0)
+
+
+def type_of(fields):
+    return PDTrackingParameters if fields is CONTROLLER_FIELDS else ProsthesisParameters
+
+
+def _flat(values: dict, prefix: str = "") -> dict[str, float]:
+    """The numbers of a nested table by dotted key (list entries as key[i])."""
+    flat = {}
+    for key, value in values.items():
+        if isinstance(value, dict):
+            flat.update(_flat(value, f"{prefix}{key}."))
+        elif isinstance(value, (list, tuple)):
+            flat.update({f"{prefix}{key}[{i}]": x for i, x in enumerate(value)})
+        elif isinstance(value, float):
+            flat[prefix + key] = value
+    return flat
+
+
+def _model(tmp_path, mass_kg: float, height_m: float):
+    path = tmp_path / f"subject_{mass_kg:g}kg_{height_m:g}m.urdf"
+    write_urdf(build_normal_robot(Subject(mass_kg=mass_kg, height_m=height_m)), path)
+    return load_model(path)
+
+
+def _dimensionless_walk(gait_model, reference, dt_s: float, steps: int, contact=None):
+    """RK4 walk of the shipped gains on ``gait_model``, every step recorded."""
+    controller = PDTrackingController(gait_model, reference, load_gains())
+    controller.reset(0.0)
+    q0, v0 = initial_state(gait_model, reference.for_body(gait_model.body))
+    options = SimulationOptions(integrator=RK4, dt_s=dt_s, duration_s=steps * dt_s, record_interval_s=dt_s)
+    return Simulator(gait_model, controller, contact).run(q0, v0, options, initially_loaded={"left": True})
+
+
+def test_two_similar_bodies_walk_the_same_dimensionless_gait(tmp_path, ref):
+    """The physics test of the scaling: a 56 kg, 1.55 m body and the 75 kg, 1.80 m one, each under the shipped
+    gains and contact scaled to it, stepped at the same dimensionless step (RK4), walk the same dimensionless
+    gait for two cycles: every angle, length over L and force over body weight, and the step of every event.
+
+    Measured: 1e-13 rad for the first 0.67 s, then 4.6e-5 rad (0.003 deg), 3e-6 L and 5e-4 BW: at 0.78 s a
+    friction point's stick-slip decision, a near-tie, falls the other way by rounding. (The linearly implicit step agrees to only
+    ~2e-6 from the first step: the stance foot's lowest point starts at z = 0, where rounding decides whether its
+    sticking bristle's damping enters the implicit matrix.) With the contact left at the reference subject's
+    constants the same two walks differ by degrees: the test sees an unscaled parameter."""
+    small, big = _model(tmp_path, 56.0, 1.55), load_model("normal")
+    dt_big = 5e-4
+    dt_small = dt_big * math.sqrt(small.body.leg_length_m / big.body.leg_length_m)
+    a, b = _dimensionless_walk(big, ref, dt_big, 4000), _dimensionless_walk(small, ref, dt_small, 4000)
+    assert a.status == b.status == "completed" and len(a.t) == len(b.t) == 4001
+    lengths = [a.column(n) for n in ("root_x", "root_z")]
+    angles = [i for i in range(len(a.joint_names)) if i not in lengths]
+
+    def differences(b):
+        return (np.abs(a.q[:, angles] - b.q[:, angles]).max(),
+                np.abs(a.q[:, lengths] / big.body.leg_length_m - b.q[:, lengths] / small.body.leg_length_m).max(),
+                np.abs(a.grf / big.body.weight_n - b.grf / small.body.weight_n).max())
+
+    angle, length, force = differences(b)
+    assert angle < 1e-4 and length < 1e-4 and force < 1e-3  # rad, L, body weights (the contact is stiff)
+    assert np.abs(a.v[:, angles] * dt_big - b.v[:, angles] * dt_small).max() < 1e-5  # rad per dimensionless step
+    assert len(a.events) >= 6
+    assert [(e.side, e.kind, round(e.time_s / dt_big)) for e in a.events] == [
+        (e.side, e.kind, round(e.time_s / dt_small)) for e in b.events]
+    unscaled = _dimensionless_walk(small, ref, dt_small, 4000, contact=ContactParameters())
+    assert differences(unscaled)[0] > 1e-2
+
+
+# The grid of the issue: 1.50-2.00 m x 50-110 kg, each walking 10 cycles with the shipped gains.
+GRID = [(m, h) for h in (1.50, 1.75, 2.00) for m in (50.0, 80.0, 110.0)]
+
+
+def test_the_shipped_gains_walk_every_subject_of_the_validated_range(tmp_path):
+    """Each subject's RMS error of every joint is within 1 deg of the default subject's (measured: 0.03 deg)."""
+    default = run_normal_walk(tmp_path / "default", show_progress=False)
+    assert default["cycles_completed"] == 10
+    for mass_kg, height_m in GRID:
+        model = tmp_path / f"{mass_kg:g}_{height_m:g}.urdf"
+        write_urdf(build_normal_robot(Subject(mass_kg=mass_kg, height_m=height_m)), model)
+        summary = run_normal_walk(tmp_path / model.stem, model=model, show_progress=False)
+        where = f"{mass_kg:g} kg, {height_m:.2f} m"
+        assert summary["status"] == "completed" and summary["cycles_completed"] == 10, where
+        assert summary["body"]["height_m"] == pytest.approx(height_m, rel=1e-12)
+        for joint, rms in summary["rms_error_deg"].items():
+            assert abs(rms - default["rms_error_deg"][joint]) < 1.0, (where, joint, rms)
+        # and the walk is the same gait in dimensionless terms: stride in sqrt(L/g), speed in sqrt(g L)
+        leg = summary["body"]["leg_length_m"]
+        assert summary["stride_time_s"] / math.sqrt(leg / G) == pytest.approx(
+            default["stride_time_s"] / math.sqrt(0.954 / G), rel=5e-3), where
+        assert summary["mean_speed_m_s"] / math.sqrt(G * leg) == pytest.approx(
+            default["mean_speed_m_s"] / math.sqrt(G * 0.954), rel=5e-3), where
+
+
+def _scuff(detector: GaitEventDetector, load_n: float) -> list:
+    """A foot in swing (unloaded long enough for its toe-off) whose toe brushes the ground with ``load_n``."""
+    detector.prime({"right": True, "left": True})
+    detector.update(0.0, np.array([0.0, 700.0]))
+    detector.update(0.2, np.array([0.0, 700.0]))  # the toe-off is confirmed
+    detector.update(0.4, np.array([load_n, 700.0]))
+    return [e for e in detector.events if e.kind == "heel_strike"]
+
+
+def test_gait_event_thresholds_are_in_body_weights():
+    body = BodyScale(110.0, 1.06)
+    detector = GaitEventDetector.for_body(body)
+    assert detector.on_threshold_n == pytest.approx(20.0 * 110.0 / 75.0)
+    assert detector.off_threshold_n == pytest.approx(5.0 * 110.0 / 75.0)
+    assert detector.min_flight_s == pytest.approx(0.1 * math.sqrt(1.06 / 0.954))
+    scuff_n = 0.025 * body.weight_n  # ~18 N at 75 kg, 27 N at 110 kg: a mid-swing toe scuff
+    assert _scuff(detector, scuff_n) == []
+    assert len(_scuff(GaitEventDetector(), scuff_n)) == 1  # fixed newtons counted it as a heel strike
+
+
+def test_the_prosthesis_geometry_is_fitted_to_the_base_models_body(tmp_path):
+    base = _model(tmp_path, 55.0, 1.60)
+    out = tmp_path / "tf.urdf"
+    assert main(["model", "prosthesis", "--base", str(base.path), "--out", str(out)]) == 0
+    small, shipped = load_model(out), load_model(URDF_DIR / "transfemoral.urdf")
+    ratio = base.body.leg_length_m / REFERENCE_BODY.leg_length_m
+    for frame in ("right_knee_damper_upper", "right_knee_damper_lower", "right_knee_spring_seat"):
+        got = small.model.frames[small.frame_id(frame)].placement.translation
+        assert got == pytest.approx(shipped.model.frames[shipped.frame_id(frame)].placement.translation * ratio)
+    shank = small.model.inertias[small.joint_id("right_knee")].mass
+    assert shank == pytest.approx((1.2 + 0.4) * 55.0 / 75.0)
+    assert small.body == base.body
+
+
+def _refused(argv, capsys, *needles):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: ") and "Traceback" not in err, err
+    for needle in needles:
+        assert needle in err, (needle, err)
+
+
+def test_a_subject_outside_the_validated_range_is_refused_before_anything_is_written(tmp_path, capsys):
+    out = tmp_path / "big.urdf"
+    _refused(["model", "normal", "--mass-kg", "120", "--out", str(out)], capsys, "mass_kg = 120",
+             "validated range 50..110 kg")
+    _refused(["model", "normal", "--height-m", "1.45", "--out", str(out)], capsys, "height_m = 1.45",
+             "validated range 1.50..2.00 m")
+    assert not out.exists()
+    # A URDF made elsewhere: a heavier HAT (125 kg), a longer thigh (2.29 m).
+    text = (URDF_DIR / "normal.urdf").read_text()
+    heavy, tall = tmp_path / "heavy.urdf", tmp_path / "tall.urdf"
+    heavy.write_text(text.replace('<mass value="50.85"/>', '<mass value="84.75"/>'))
+    tall.write_text(text.replace('xyz="0.0 0.0 -0.441"', 'xyz="0.0 0.0 -0.7"'))
+    for model, needle in ((heavy, "mass_kg = 125"), (tall, "height_m = 2.289")):
+        walk = tmp_path / f"walk_{model.stem}"
+        _refused(["simulate", "--model", str(model), "--out", str(walk), "--quiet"], capsys, str(model), needle,
+                 "validated range")
+        assert not walk.exists()
+        job = tmp_path / f"job_{model.stem}.toml"
+        job.write_text(textwrap.dedent(f"""\
+            kind = "normal"
+            seed = 1
+            [model]
+            name = "{model.name}"
+            [parameters.free]
+            k_knee = {{ low = 2000.0, high = 6000.0 }}
+            [output]
+            folder = "run_{model.stem}"
+            """))
+        _refused(["optimise", "normal", "--job", str(job), "--quiet"], capsys, needle, "validated range")
+        assert not (tmp_path / f"run_{model.stem}").exists()
+
+
+def test_the_converter_turns_an_absolute_file_into_the_shipped_form(tmp_path, capsys):
+    import importlib.util
+    from pathlib import Path
+
+    tool = Path(__file__).resolve().parents[1] / "tools" / "convert_parameter_files.py"
+    spec = importlib.util.spec_from_file_location("_tool_convert", tool)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    gains = load_gains()
+    old = tmp_path / "old_gains.json"
+    old.write_text(json.dumps({"controller": gains.to_dict(), "provenance": {"method": "by hand"}}))
+    assert module.main([str(old)]) == 0
+    document = json.loads(old.read_text())
+    assert document["form"] == "dimensionless" and document["provenance"]["converted"]["by"]
+    assert _flat(load_gains(old).to_dict()) == pytest.approx(_flat(gains.to_dict()), rel=3e-16, abs=0)
+    assert module.main([str(old)]) == 2  # never twice
+    assert "already says form" in capsys.readouterr().err
