@@ -10,6 +10,12 @@ so a user can fix the file from the message alone.
 A file may leave fields out only by saying which file it extends
 (``"extends": ...``, see :func:`merge_base`); what the base filled in is then
 reported, so a run's summary can record it.
+
+A kind of file may give its numbers in another form than the declared units
+(:class:`FileForm`: gains and prosthesis files are dimensionless, each number
+over its unit's body scale); the file then says so, each field is checked as the
+file gives it (its bounds in that form, in every message) and returned in the
+declared unit.
 """
 
 from __future__ import annotations

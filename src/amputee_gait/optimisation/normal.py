@@ -17,8 +17,11 @@ Job sections::
     dt_s = 2e-3                # step, s (default: the integrator's largest tested step)
 
 The cost runs :func:`~amputee_gait.walking.walk.simulate_walk` and scores it with
-:func:`~.walk_cost.walk_cost`; the best parameters are written as ``gains.json``,
-which ``amputee-gait simulate --gains`` reads.
+:func:`~.walk_cost.walk_cost`; the best parameters are written as ``gains.json``
+(dimensionless), which ``amputee-gait simulate --gains`` reads. The job's numbers
+(bounds, fixed values) are in their declared units for the reference subject
+(75 kg, 1.80 m); the walk scales them to the job's model
+(:mod:`~amputee_gait.control.body_scaling`), the identity for the shipped one.
 """
 
 from __future__ import annotations

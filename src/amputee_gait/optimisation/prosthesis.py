@@ -23,8 +23,9 @@ Job sections::
 The cost is the paper's metric: the mean absolute difference of the prosthetic
 knee flexion and ankle angle from the normal reference over the gait cycle (the
 cycles after the first, stride-normalised), weighted, plus the graded fall
-penalty of :mod:`.walk_cost`. The best design is written as ``prosthesis.json``,
-which ``amputee-gait compare --prosthesis`` reads.
+penalty of :mod:`.walk_cost`. The best design is written as ``prosthesis.json``
+(dimensionless), which ``amputee-gait compare --prosthesis`` reads. As in a
+normal job, the numbers are the reference subject's, scaled to the job's model by the walk.
 """
 
 from __future__ import annotations
