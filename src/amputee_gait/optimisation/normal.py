@@ -17,8 +17,11 @@ Job sections::
     dt_s = 2e-3                # step, s (default: the integrator's largest tested step)
 
 The cost runs :func:`~amputee_gait.walking.walk.simulate_walk` and scores it with
-:func:`~.walk_cost.walk_cost`; the best parameters are written as ``gains.json``,
-which ``amputee-gait simulate --gains`` reads.
+:func:`~.walk_cost.walk_cost`; the best parameters are written as ``gains.json``
+(dimensionless), which ``amputee-gait simulate --gains`` reads. The job's numbers
+(bounds, fixed values) are in their declared units for the reference subject
+(75 kg, 1.80 m); the walk scales them to the job's model
+(:mod:`~amputee_gait.control.body_scaling`), the identity for the shipped one.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ from ..errors import AmputeeGaitError, ConfigError
 from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
 from ..gait.reference import GaitReference, load_reference
 from ..model.gait_model import GaitModel, load_model, shipped_models
-from ..walking.walk import simulate_walk, walk_options
+from ..walking.walk import played_cycle_s, simulate_walk, walk_options
 from .gain_parameters import GainParameterisation, parse_gain_parameters
 from .integration_settings import parse_integration
 from .job_inputs import model_file, reference_file
@@ -84,11 +87,11 @@ class NormalGaitProblem:
     def evaluate(self, x: np.ndarray) -> Evaluation:
         gait_model, reference = _load(self.model, self.reference)
         parameters = self.parameterisation.controller_parameters(x)
-        cycle_s = parameters.cycle_s or reference.cycle_s
+        cycle_s = played_cycle_s(gait_model, reference, parameters)
         options = walk_options(self.cycles, cycle_s, self.dt_s, self.integrator)
         result = simulate_walk(gait_model, reference, parameters, options)
         cost, terms = walk_cost(
-            result, reference, self.weights, gait_model.total_mass_kg, self.cycles, cycle_s,
+            result, reference.for_body(gait_model.body), self.weights, gait_model.total_mass_kg, self.cycles, cycle_s,
             parameters.hat_pitch_target_rad,
         )
         return Evaluation(cost=cost, metrics=terms)
