@@ -173,7 +173,7 @@ def test_a_partial_file_must_name_its_base_and_records_what_it_filled(tmp_path):
         "controller.gains.stiffness_nm_per_rad", "controller.gains.damping_nm_s_per_rad", "controller.hat_mode",
         "controller.hat_pitch_target_rad",
         "controller.swing_extra_rad", "controller.balance_velocity_gain_rad_s_per_m",
-        "controller.balance_nominal_speed_m_s", "controller.cycle_s"]}
+        "controller.balance_nominal_speed_m_s", "controller.balance_position_gain_rad_per_m", "controller.cycle_s"]}
 
 
 def test_files_extending_each_other_in_a_circle_are_refused(tmp_path, capsys):
