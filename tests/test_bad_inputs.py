@@ -216,7 +216,7 @@ def _truncate(run: Path) -> None:
 
 
 def _damage_member(run: Path) -> None:
-    """Overwrite bytes inside the compressed data of member q.npy (the zip's directory stays intact)."""
+    """Overwrite bytes inside the data of member q.npy (the zip's directory stays intact: its CRC-32 catches it)."""
     path = run / "trajectory.npz"
     data = bytearray(path.read_bytes())
     info = zipfile.ZipFile(path).getinfo("q.npy")
@@ -239,7 +239,7 @@ def _summary(run: Path, **changes) -> None:
 
 RUN_DAMAGE = {
     "truncated zip": (_truncate, "trajectory.npz is damaged"),
-    "damaged compressed member": (_damage_member, "trajectory.npz is damaged"),
+    "damaged member": (_damage_member, "trajectory.npz is damaged"),
     "q with 8 columns": (lambda run: _rewrite(run, q=_arrays(run)["q"][:, :8]),
                          "array q has shape"),
     "grf without its foot axis": (lambda run: _rewrite(run, grf=_arrays(run)["grf"][:, 0, :]), "array grf"),

@@ -118,8 +118,7 @@ def test_foot_points_agree_with_hand_written_planar_kinematics(gm):
     result = _walk(gm)
     rows = rng.choice(len(result.t), size=20, replace=False)
     result.q[rows, 2:] += rng.uniform(-0.5, 0.5, size=(20, result.q.shape[1] - 2))
-    for point in (0, 4):
-        world = foot_point_positions(result, gm, point)
+    for point, world in zip((0, 4), foot_point_positions(result, gm, (0, 4))):
         for k in rows:
             for s, side in enumerate(("right", "left")):
                 expected = _planar_point(gm, result.q[k], side, gm.contact_points_local[s, point, [0, 2]])
@@ -164,7 +163,7 @@ def test_step_lengths_follow_the_heels_and_their_asymmetry_shows(gm):
 def test_toe_clearance_is_the_toe_height_at_mid_swing(gm):
     result = _walk(gm)
     measures = compute_clinical_measures(result, gm, _strides(result), skip_strides=1)
-    toe = foot_point_positions(result, gm, 4)
+    (toe,) = foot_point_positions(result, gm, (4,))
     for s, side in enumerate(("right", "left")):
         strikes = [e.time_s for e in result.events if e.side == side and e.kind == "heel_strike"]
         per_stride = []

@@ -21,7 +21,10 @@ def save_trajectory(path: Path, result: SimulationResult) -> None:
     ``event_side``, ``event_kind``, ``dt_s``, ``status``.
     """
     buffer = BytesIO()
-    np.savez_compressed(
+    # Stored, not deflated: the samples are noisy floats that deflate by 16 % only, which took 45 ms
+    # of a 10-cycle `simulate` (more than twice the rest of the file handling). The zip's CRC-32 still
+    # catches a damaged member on reading (``run_files``).
+    np.savez(
         buffer,
         t=result.t,
         q=result.q,

@@ -78,18 +78,23 @@ def symmetry_index_pct(affected: float, intact: float) -> float:
     return 100.0 * (affected - intact) / mean
 
 
-def foot_point_positions(result: SimulationResult, gait_model: GaitModel, point: int) -> np.ndarray:
-    """(T, 2, 2) world [x, z] of contact point ``point`` of each [right, left] foot, m."""
+def foot_point_positions(result: SimulationResult, gait_model: GaitModel, points: tuple[int, ...]) -> list[np.ndarray]:
+    """Per contact point of ``points``: (T, 2, 2) world [x, z] of it on each [right, left] foot, m.
+
+    One forward kinematics per sample serves every point (it is most of the cost).
+    """
     model = gait_model.model
     data = model.createData()
-    out = np.empty((len(result.t), len(SIDES), 2))
-    local = gait_model.contact_points_local[:, point]
+    out = [np.empty((len(result.t), len(SIDES), 2)) for _ in points]
+    local = [gait_model.contact_points_local[:, point] for point in points]
     joints = [gait_model.foot_joint_ids[side] for side in SIDES]
     for k, q in enumerate(result.q):
         pin.forwardKinematics(model, data, q)
         for s, j in enumerate(joints):
-            p = data.oMi[j].act(local[s])
-            out[k, s] = p[0], p[2]
+            placement = data.oMi[j]
+            for positions, point_local in zip(out, local):
+                p = placement.act(point_local[s])
+                positions[k, s] = p[0], p[2]
     return out
 
 
@@ -138,8 +143,7 @@ def compute_clinical_measures(
     if affected_side not in SIDES:
         raise ValueError(f"affected_side={affected_side!r} must be one of {SIDES}")
     t = result.t
-    heel = foot_point_positions(result, gait_model, HEEL_POINT)
-    toe = foot_point_positions(result, gait_model, TOE_POINT)
+    heel, toe = foot_point_positions(result, gait_model, (HEEL_POINT, TOE_POINT))
     x_hip = result.q[:, result.column("root_x")]
     per_side = {name: {side: [] for side in SIDES} for name in (
         "step", "stance", "clearance", "peak_knee", "peak_timing", "stance_knee", "net_work", "pos_work")}

@@ -27,6 +27,8 @@ def check_export_formats(formats) -> None:
 
 def export_walks(run_dirs, formats) -> list[Path]:
     """Export every folder of ``run_dirs`` into itself in ``formats``; return the files written."""
+    if not formats:  # the usual case: the exporters import yourdfpy and trimesh (0.5 s), for nothing
+        return []
     from .export import export_run
 
     return [path for run_dir in run_dirs for path in export_run(run_dir, formats, run_dir)]

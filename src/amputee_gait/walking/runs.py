@@ -64,10 +64,13 @@ def run_normal_walk(
 @contextmanager
 def progress_bar(total: float, enabled: bool, label: str, unit: str = "sim s"):
     """Yield ``update(done)`` for a tqdm bar (default over simulated seconds); silent off a terminal."""
+    if not enabled:  # --quiet: no bar, and not tqdm's import either
+        yield lambda done: None
+        return
     from tqdm import tqdm
 
     fmt = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} " + unit + " [{elapsed}<{remaining}]"
-    with tqdm(total=round(total, 1), desc=label, disable=None if enabled else True, leave=False,
+    with tqdm(total=round(total, 1), desc=label, disable=None, leave=False,
               bar_format=fmt) as bar:
         yield lambda done: bar.update(max(0.0, round(done, 1) - bar.n))
 
