@@ -6,7 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from amputee_gait.dynamics.contact import ContactParameters, foot_contact
+from amputee_gait.dynamics.contact import ContactParameters, FeetContact
+from amputee_gait.dynamics.pinocchio_views import placements_view, spatial_vectors_view
 from amputee_gait.interop.centre_of_pressure import centre_of_pressure, contact_point_states
 from amputee_gait.interop.run_input import load_run
 
@@ -61,19 +62,21 @@ def test_centre_of_pressure_from_shared_friction_is_within_a_millimetre_of_the_e
     data = gm.model.createData()
     pin.forwardKinematics(gm.model, data, q, v)
     joint = gm.foot_joint_ids["right"]
-    placement, motion = data.oMi[joint], data.v[joint]
+    placement = data.oMi[joint]
     local = gm.contact_points_local[0]
     world = placement.translation + local @ placement.rotation.T
-    params = ContactParameters().as_array()
+    feet = FeetContact([gm.foot_joint_ids[side] for side in ("right", "left")], gm.contact_points_local,
+                       ContactParameters())
+    placements, motions = placements_view(data), spatial_vectors_view(data.v, "joint velocities")
+    forces = np.zeros((gm.model.njoints, 6))
     rng = np.random.default_rng(5)
     worst_m = 0.0
     for _ in range(200):
-        anchors = world[:, 0] - rng.uniform(-2e-3, 2e-3, len(local))
-        f_lin, f_ang, grf, state = np.zeros(3), np.zeros(3), np.zeros(2), np.zeros((len(local), 3))
-        foot_contact(placement.rotation, placement.translation, motion.linear, motion.angular, local, anchors,
-                     params, False, f_lin, f_ang, grf, state)
-        exact_moment = placement.rotation @ f_ang  # about the ankle, world axes
-        normal = state[:, 2]
+        feet.anchors[0] = world[:, 0] - rng.uniform(-2e-3, 2e-3, len(local))
+        feet.compute(placements, motions, forces, False)
+        grf = feet.grf[0]
+        exact_moment = placement.rotation @ forces[joint, 3:6]  # about the ankle, world axes
+        normal = feet.point_state[0, :, 2]
         cop, free = centre_of_pressure(world, normal, grf[0] * normal / normal.sum())
         moment = np.cross(cop - placement.translation, [grf[0], 0.0, grf[1]]) + [0.0, 0.0, free]
         worst_m = max(worst_m, abs(moment[1] - exact_moment[1]) / grf[1])

@@ -148,16 +148,9 @@ def feet_contact(placements, motions, forces, ws, update_anchors):
         ws: the :class:`FeetContact` workspace.
         update_anchors: re-anchor friction at this state (the start of a time step).
     """
-    p = ws[_WS.params:_WS.points]
-    points = ws[_WS.points:_WS.anchors].reshape(_N_SIDES, _N_POINTS, 3)
-    anchors = ws[_WS.anchors:_WS.grf].reshape(_N_SIDES, _N_POINTS)
-    grf = ws[_WS.grf:_WS.state].reshape(_N_SIDES, 2)
-    state = ws[_WS.state:_WS.size].reshape(_N_SIDES, _N_POINTS, 3)
     for s in range(_N_SIDES):
         j = int(ws[_WS.ids + s])
-        rot = placements[j, 0:9].reshape(3, 3).T
-        foot_contact(rot, placements[j, 9:12], motions[j, 0:3], motions[j, 3:6], points[s], anchors[s], p,
-                     update_anchors, forces[j, 0:3], forces[j, 3:6], grf[s], state[s])
+        foot_contact(placements[j], motions[j], ws, s, update_anchors, forces[j])
 
 
 class FeetContact:
@@ -193,40 +186,48 @@ class FeetContact:
 
 
 @numba.njit(cache=True)
-def foot_contact(rot, pos, vlin, omega, points, anchors, p, update_anchors, f_lin, f_ang, grf, state):
-    """Contact forces on one foot, written as a Pinocchio joint-local spatial force.
+def foot_contact(placement, motion, ws, s, update_anchors, force):
+    """Contact forces on foot ``s`` of the workspace, written as a Pinocchio joint-local spatial force.
+
+    The workspace is read and written by index, not through array views: a view
+    costs ~20 ns of reference counting, and the ~30 views this kernel used to
+    make cost more than its arithmetic (0.76 of 1.28 us per call, profiled).
 
     Args:
-        rot, pos: (3, 3) rotation and (3,) position of the foot joint in the world.
-        vlin, omega: (3,) linear and angular velocity of the foot joint, local frame.
-        points: (n, 3) contact points in the foot joint frame, m.
-        anchors: (n,) world x of each point's friction anchor, m (updated in place
-            when ``update_anchors``).
-        p: parameters from :meth:`ContactParameters.as_array`.
+        placement: (12,) the foot joint's world placement: the rotation R column-major
+            (``R[a, b] = placement[3 b + a]``), then the position.
+        motion: (6,) its velocity, local frame: linear v, then angular w.
+        ws: the :class:`FeetContact` workspace: reads the parameters and the foot's
+            points (joint frame, m), updates its anchors (world x, m) when
+            ``update_anchors``, writes its grf (total [forward x, vertical z], N) and its
+            per-point state (world x, penetration d (m), F_N (N)).
+        s: the foot, 0 right, 1 left.
         update_anchors: re-anchor at this state (the start of a time step).
-        f_lin, f_ang: (3,) outputs, force and moment about the joint origin in the
-            joint frame (views of Pinocchio's fext entry).
-        grf: (2,) output, total [forward x, vertical z] ground reaction force, N.
-        state: (n, 3) output per point: world x, penetration d (m), F_N (N).
+        force: (6,) output, force and moment about the joint origin in the joint frame
+            (a row of the external-force view).
     """
+    p = ws[_WS.params:_WS.points]
     k_g = p[_C.stiffness_n_per_m]
     k_t, c_t = p[_C.tangential_stiffness_n_per_m], p[_C.tangential_damping_n_s_per_m]
+    pos_x, pos_y, pos_z = placement[9], placement[10], placement[11]
     fx_tot = 0.0
     fz_tot = 0.0
     mx = 0.0
     my = 0.0
     mz = 0.0
-    for i in range(points.shape[0]):
-        lx, ly, lz = points[i, 0], points[i, 1], points[i, 2]
+    for i in range(_N_POINTS):
+        point = _WS.points + 3 * (_N_POINTS * s + i)
+        anchor = _WS.anchors + _N_POINTS * s + i
+        lx, ly, lz = ws[point], ws[point + 1], ws[point + 2]
         # World position of the point, and its world velocity R (v + w x r).
-        cx = pos[0] + rot[0, 0] * lx + rot[0, 1] * ly + rot[0, 2] * lz
-        cy = pos[1] + rot[1, 0] * lx + rot[1, 1] * ly + rot[1, 2] * lz
-        cz = pos[2] + rot[2, 0] * lx + rot[2, 1] * ly + rot[2, 2] * lz
-        ux = vlin[0] + omega[1] * lz - omega[2] * ly
-        uy = vlin[1] + omega[2] * lx - omega[0] * lz
-        uz = vlin[2] + omega[0] * ly - omega[1] * lx
-        vx = rot[0, 0] * ux + rot[0, 1] * uy + rot[0, 2] * uz
-        vz = rot[2, 0] * ux + rot[2, 1] * uy + rot[2, 2] * uz
+        cx = pos_x + placement[0] * lx + placement[3] * ly + placement[6] * lz
+        cy = pos_y + placement[1] * lx + placement[4] * ly + placement[7] * lz
+        cz = pos_z + placement[2] * lx + placement[5] * ly + placement[8] * lz
+        ux = motion[0] + motion[4] * lz - motion[5] * ly
+        uy = motion[1] + motion[5] * lx - motion[3] * lz
+        uz = motion[2] + motion[3] * ly - motion[4] * lx
+        vx = placement[0] * ux + placement[3] * uy + placement[6] * uz
+        vz = placement[2] * ux + placement[5] * uy + placement[8] * uz
         d = -cz
         fn = 0.0
         if d > 0.0:
@@ -235,33 +236,34 @@ def foot_contact(rot, pos, vlin, omega, points, anchors, p, update_anchors, f_li
         limit = _mu(abs(vx), p) * fn
         if update_anchors:
             if fn <= 0.0:
-                anchors[i] = cx
+                ws[anchor] = cx
             else:
-                s = cx - anchors[i]
-                if k_t * abs(s) > limit:
-                    anchors[i] = cx - np.sign(s) * limit / k_t
+                deflection = cx - ws[anchor]
+                if k_t * abs(deflection) > limit:
+                    ws[anchor] = cx - np.sign(deflection) * limit / k_t
         ft = 0.0
         if fn > 0.0:
-            ft = -k_t * (cx - anchors[i]) - c_t * vx
+            ft = -k_t * (cx - ws[anchor]) - c_t * vx
             if ft > limit:
                 ft = limit
             elif ft < -limit:
                 ft = -limit
-        state[i, 0] = cx
-        state[i, 1] = d
-        state[i, 2] = fn
+        state = _WS.state + 3 * (_N_POINTS * s + i)
+        ws[state] = cx
+        ws[state + 1] = d
+        ws[state + 2] = fn
         fx_tot += ft
         fz_tot += fn
         # World moment of (ft, 0, fn) at c about the joint origin: r x F.
-        rx = cx - pos[0]
-        ry = cy - pos[1]
-        rz = cz - pos[2]
+        rx = cx - pos_x
+        ry = cy - pos_y
+        rz = cz - pos_z
         mx += ry * fn
         my += rz * ft - rx * fn
         mz += -ry * ft
     # Express force and moment in the joint frame: R^T F, R^T M.
     for k in range(3):
-        f_lin[k] = rot[0, k] * fx_tot + rot[2, k] * fz_tot
-        f_ang[k] = rot[0, k] * mx + rot[1, k] * my + rot[2, k] * mz
-    grf[0] = fx_tot
-    grf[1] = fz_tot
+        force[k] = placement[3 * k] * fx_tot + placement[3 * k + 2] * fz_tot
+        force[3 + k] = placement[3 * k] * mx + placement[3 * k + 1] * my + placement[3 * k + 2] * mz
+    ws[_WS.grf + 2 * s] = fx_tot
+    ws[_WS.grf + 2 * s + 1] = fz_tot

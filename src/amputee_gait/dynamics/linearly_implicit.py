@@ -42,14 +42,15 @@ _N_POINTS = N_CONTACTS
 
 
 @numba.njit(cache=True)
-def _point_jacobian_row(J, support, px, py, pz, axis, out):
-    """World linear-velocity Jacobian row ``axis`` (0: x, 2: z) of a point p on a body with ``support``.
+def _point_jacobian_row(J, supports, s, px, py, pz, axis, out):
+    """World linear-velocity Jacobian row ``axis`` (0: x, 2: z) of a point p on foot ``s``.
 
     ``J`` is Pinocchio's WORLD joint Jacobian (velocity of the point at the world
-    origin, angular velocity): the point moves at v_o + omega x p.
+    origin, angular velocity): the point moves at v_o + omega x p. ``supports[s, k]``
+    is 1 where coordinate k moves the foot.
     """
     for k in range(J.shape[1]):
-        if support[k] == 0.0:
+        if supports[s, k] == 0.0:
             out[k] = 0.0
         elif axis == 0:
             out[k] = J[0, k] + J[4, k] * pz - J[5, k] * py
@@ -59,51 +60,53 @@ def _point_jacobian_row(J, support, px, py, pz, axis, out):
 
 @numba.njit(cache=True)
 def contact_force_and_damping(placements, J, forces, contact_ws, supports, v, rhs, damping, row):
-    """Add J^T f of both feet to ``rhs`` and their contact damping to ``damping``."""
+    """Add J^T f of both feet to ``rhs`` and their contact damping to ``damping``.
+
+    Reads the placements, forces and contact workspace by index, not through views
+    or scratch arrays (their reference counting and allocation cost 0.5 us a step).
+    The rotation R of a placement is column-major: ``R[a, b] = placements[j, 3 b + a]``.
+    """
     p = contact_ws[_WS.params:_WS.points]
-    points = contact_ws[_WS.points:_WS.anchors].reshape(_N_SIDES, _N_POINTS, 3)
-    anchors = contact_ws[_WS.anchors:_WS.grf].reshape(_N_SIDES, _N_POINTS)
-    state = contact_ws[_WS.state:_WS.size].reshape(_N_SIDES, _N_POINTS, 3)
     nv = v.shape[0]
     for s in range(_N_SIDES):
         j = int(contact_ws[_WS.ids + s])
-        rot = placements[j, 0:9].reshape(3, 3).T
-        pos = placements[j, 9:12]
-        support = supports[s]
+        pos_x, pos_y, pos_z = placements[j, 9], placements[j, 10], placements[j, 11]
         # The foot's force and moment about its origin (local frame) -> world, about the world origin.
-        fl = forces[j, 0:3]
-        ml = forces[j, 3:6]
-        f = np.empty(3)
-        m = np.empty(3)
-        for a in range(3):
-            f[a] = rot[a, 0] * fl[0] + rot[a, 1] * fl[1] + rot[a, 2] * fl[2]
-            m[a] = rot[a, 0] * ml[0] + rot[a, 1] * ml[1] + rot[a, 2] * ml[2]
-        m[0] += pos[1] * f[2] - pos[2] * f[1]
-        m[1] += pos[2] * f[0] - pos[0] * f[2]
-        m[2] += pos[0] * f[1] - pos[1] * f[0]
+        f0 = placements[j, 0] * forces[j, 0] + placements[j, 3] * forces[j, 1] + placements[j, 6] * forces[j, 2]
+        f1 = placements[j, 1] * forces[j, 0] + placements[j, 4] * forces[j, 1] + placements[j, 7] * forces[j, 2]
+        f2 = placements[j, 2] * forces[j, 0] + placements[j, 5] * forces[j, 1] + placements[j, 8] * forces[j, 2]
+        m0 = placements[j, 0] * forces[j, 3] + placements[j, 3] * forces[j, 4] + placements[j, 6] * forces[j, 5]
+        m1 = placements[j, 1] * forces[j, 3] + placements[j, 4] * forces[j, 4] + placements[j, 7] * forces[j, 5]
+        m2 = placements[j, 2] * forces[j, 3] + placements[j, 5] * forces[j, 4] + placements[j, 8] * forces[j, 5]
+        m0 += pos_y * f2 - pos_z * f1
+        m1 += pos_z * f0 - pos_x * f2
+        m2 += pos_x * f1 - pos_y * f0
         for k in range(nv):
-            if support[k] != 0.0:
-                rhs[k] += (J[0, k] * f[0] + J[1, k] * f[1] + J[2, k] * f[2]
-                           + J[3, k] * m[0] + J[4, k] * m[1] + J[5, k] * m[2])
+            if supports[s, k] != 0.0:
+                rhs[k] += (J[0, k] * f0 + J[1, k] * f1 + J[2, k] * f2
+                           + J[3, k] * m0 + J[4, k] * m1 + J[5, k] * m2)
         for i in range(_N_POINTS):
-            fn = state[s, i, 2]
+            state = _WS.state + 3 * (_N_POINTS * s + i)
+            fn = contact_ws[state + 2]
             if fn <= 0.0:
                 continue
-            lx, ly, lz = points[s, i, 0], points[s, i, 1], points[s, i, 2]
-            px = pos[0] + rot[0, 0] * lx + rot[0, 1] * ly + rot[0, 2] * lz
-            py = pos[1] + rot[1, 0] * lx + rot[1, 1] * ly + rot[1, 2] * lz
-            pz = pos[2] + rot[2, 0] * lx + rot[2, 1] * ly + rot[2, 2] * lz
-            _point_jacobian_row(J, support, px, py, pz, 0, row)
+            point = _WS.points + 3 * (_N_POINTS * s + i)
+            lx, ly, lz = contact_ws[point], contact_ws[point + 1], contact_ws[point + 2]
+            px = pos_x + placements[j, 0] * lx + placements[j, 3] * ly + placements[j, 6] * lz
+            py = pos_y + placements[j, 1] * lx + placements[j, 4] * ly + placements[j, 7] * lz
+            pz = pos_z + placements[j, 2] * lx + placements[j, 5] * ly + placements[j, 8] * lz
+            _point_jacobian_row(J, supports, s, px, py, pz, 0, row)
             vx = 0.0
             for k in range(nv):
                 vx += row[k] * v[k]
-            c_normal, c_tangential = point_damping(state[s, i, 1], fn, px, anchors[s, i], vx, p)
+            c_normal, c_tangential = point_damping(contact_ws[state + 1], fn, px,
+                                                   contact_ws[_WS.anchors + _N_POINTS * s + i], vx, p)
             if c_tangential > 0.0:
                 for a in range(nv):
                     for b in range(nv):
                         damping[a, b] += c_tangential * row[a] * row[b]
             if c_normal > 0.0:
-                _point_jacobian_row(J, support, px, py, pz, 2, row)
+                _point_jacobian_row(J, supports, s, px, py, pz, 2, row)
                 for a in range(nv):
                     for b in range(nv):
                         damping[a, b] += c_normal * row[a] * row[b]

@@ -29,7 +29,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..conventions import SIDES
-from ..dynamics.contact import ContactParameters, foot_contact
+from ..dynamics.contact import ContactParameters, FeetContact
+from ..dynamics.pinocchio_views import placements_view, spatial_vectors_view
 from ..dynamics.simulation import SimulationResult
 from ..model.gait_model import GaitModel
 
@@ -79,26 +80,23 @@ def centre_of_pressure(points_m, normal_n, friction_n):
 def contact_point_states(gait_model: GaitModel, result: SimulationResult,
                          parameters: ContactParameters | None = None) -> tuple[np.ndarray, np.ndarray]:
     """World positions (T, 2, 5, 3) and normal forces (T, 2, 5) of every contact point at every sample."""
-    params = (parameters or ContactParameters()).as_array()
     model, data = gait_model.model, gait_model.model.createData()
     q = result.q[:, [result.column(n) for n in gait_model.joint_names]]
     v = result.v[:, [result.column(n) for n in gait_model.joint_names]]
+    feet = FeetContact([gait_model.foot_joint_ids[side] for side in SIDES], gait_model.contact_points_local,
+                       parameters or ContactParameters())
+    placements, motions = placements_view(data), spatial_vectors_view(data.v, "joint velocities")
+    forces = np.zeros((model.njoints, 6))  # the kernel's wrenches: only its per-point state is used
     n_points = gait_model.contact_points_local.shape[1]
     positions = np.empty((len(result.t), len(SIDES), n_points, 3))
     normal = np.empty((len(result.t), len(SIDES), n_points))
-    # Scratch outputs of the kernel: only its per-point state (x, depth, F_N) is used.
-    anchors, f_lin, f_ang, grf = np.zeros(n_points), np.zeros(3), np.zeros(3), np.zeros(2)
-    state = np.zeros((n_points, 3))
     for k in range(len(result.t)):
         pin.forwardKinematics(model, data, q[k], v[k])
+        feet.compute(placements, motions, forces, True)
+        normal[k] = feet.point_state[:, :, 2]
         for s, side in enumerate(SIDES):
-            jid = gait_model.foot_joint_ids[side]
-            placement, motion = data.oMi[jid], data.v[jid]
-            local = gait_model.contact_points_local[s]
-            foot_contact(placement.rotation, placement.translation, motion.linear, motion.angular, local,
-                         anchors, params, True, f_lin, f_ang, grf, state)
-            positions[k, s] = placement.translation + local @ placement.rotation.T
-            normal[k, s] = state[:, 2]
+            placement = data.oMi[gait_model.foot_joint_ids[side]]
+            positions[k, s] = placement.translation + gait_model.contact_points_local[s] @ placement.rotation.T
     return positions, normal
 
 
