@@ -257,7 +257,8 @@ class PDTrackingController:
         self.reference = reference
         self._model = gait_model.model
         self._data = self._model.createData()
-        # A view of Pinocchio's COM velocity (indexing data.vcom afresh costs 1.4 us, every step).
+        # Views of Pinocchio's COM and its velocity (indexing data.com or data.vcom afresh costs 0.8-1.4 us, every step).
+        self._com = self._data.com[0]
         self._com_velocity = self._data.vcom[0]
         self._coeffs = np.ascontiguousarray(reference.coefficient_array())
         self._p = np.zeros(_P.size)
@@ -303,7 +304,7 @@ class PDTrackingController:
         if gain or position_gain:
             pin.centerOfMass(self._model, self._data, q, v)
             offset = gain * (self._com_velocity[0] - params.balance_nominal_speed_m_s)
-            com_x = self._data.com[0][0]  # centerOfMass also placed the joints (data.oMi)
+            com_x = self._com[0]  # centerOfMass also placed the joints (data.oMi)
             for s, side in enumerate(SIDES):
                 stance = 1 - s  # the other foot; with both (or neither) loaded no leg swings
                 if self._loaded[side] or not self._loaded[SIDES[stance]]:

@@ -40,6 +40,15 @@ from .pinocchio_views import placements_view, spatial_vectors_view
 
 
 @numba.njit(cache=True)
+def _rk4_first_stage(q, v, Q, V, A, acc, h):
+    """Store the step's state (q, v) and stage 1's acceleration, and form stage 2's state."""
+    for i in range(acc.shape[0]):
+        Q[0, i] = q[i]
+        V[0, i] = v[i]
+    _rk4_stage(Q, V, A, 0, acc, h)
+
+
+@numba.njit(cache=True)
 def _rk4_stage(Q, V, A, k, acc, h):
     """Store stage k's acceleration and form stage k+1's state: x_{k+1} = x_0 + h * xdot_k."""
     for i in range(acc.shape[0]):
@@ -55,6 +64,38 @@ def _rk4_finish(Q, V, A, acc, dt, q_out, v_out):
     for i in range(acc.shape[0]):
         q_out[i] = Q[0, i] + sixth * (V[0, i] + 2.0 * (V[1, i] + V[2, i]) + V[3, i])
         v_out[i] = V[0, i] + sixth * (A[0, i] + 2.0 * (A[1, i] + A[2, i]) + acc[i])
+
+
+# What _record_sample finds in the state it records.
+_GOING, _DIVERGED, _FELL = 0, 1, 2
+
+
+@numba.njit(cache=True)
+def _record_sample(log, row, t, q, v, tau, grf, limits):
+    """Write (t, q, v, tau, grf) into ``log[row]``; return _GOING, _DIVERGED or _FELL for that state.
+
+    One kernel call instead of five numpy assignments and four scalar reads (1.5 us
+    a recorded step, and the linearly implicit walk records every step). ``limits``:
+    the q indices of root_z and root_pitch, the fall's hip height (m) and pitch (rad).
+    """
+    nq = q.shape[0]
+    log[row, 0] = t
+    for i in range(nq):
+        log[row, 1 + i] = q[i]
+        log[row, 1 + nq + i] = v[i]
+        log[row, 1 + 2 * nq + i] = tau[i]
+    for s in range(grf.shape[0]):
+        log[row, 1 + 3 * nq + 2 * s] = grf[s, 0]
+        log[row, 2 + 3 * nq + 2 * s] = grf[s, 1]
+    norm = 0.0
+    for i in range(nq):
+        norm += q[i] * q[i] + v[i] * v[i]
+    hip = q[int(limits[0])]
+    if not math.isfinite(norm) or abs(hip) > 1e3:
+        return _DIVERGED
+    if hip < limits[2] or abs(q[int(limits[1])]) > limits[3]:
+        return _FELL
+    return _GOING
 
 
 class Controller(Protocol):
@@ -251,27 +292,28 @@ class Simulator:
 
     def finish_step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float):
         """The rest of the step after :meth:`begin_step`; returns new arrays (q, v) at t + dt."""
+        q_new = np.empty_like(q)
+        v_new = np.empty_like(v)
+        self._finish_step_into(t, q, v, dt, q_new, v_new)
+        return q_new, v_new
+
+    def _finish_step_into(self, t: float, q: np.ndarray, v: np.ndarray, dt: float, q_out: np.ndarray,
+                          v_out: np.ndarray) -> None:
+        """:meth:`finish_step`, writing (q, v) at t + dt into ``q_out``, ``v_out`` (not ``q``, ``v``)."""
         if self.integrator == LINEARLY_IMPLICIT:
             damping = self._implicit.damping
             damping.fill(0.0)
             self.controller.damping(t, q, v, damping)
-            q_new = np.empty_like(q)
-            v_new = np.empty_like(v)
             linearly_implicit_update(self._mass_matrix, self._nle, self._jacobians, self.placements, self.forces,
-                                     self._contact_workspace, self._implicit.workspace, q, v, dt, q_new, v_new)
-            return q_new, v_new
+                                     self._contact_workspace, self._implicit.workspace, q, v, dt, q_out, v_out)
+            return
         Q, V, A = self._Q, self._V, self._A
-        Q[0] = q
-        V[0] = v
         half = 0.5 * dt
         rhs = self.rhs
-        _rk4_stage(Q, V, A, 0, pin.aba(self.model, self.data, q, v, self.tau, self.fext), half)
+        _rk4_first_stage(q, v, Q, V, A, pin.aba(self.model, self.data, q, v, self.tau, self.fext), half)
         _rk4_stage(Q, V, A, 1, rhs(t + half, self._Q1, self._V1), half)
         _rk4_stage(Q, V, A, 2, rhs(t + half, self._Q2, self._V2), dt)
-        q_new = np.empty_like(q)
-        v_new = np.empty_like(v)
-        _rk4_finish(Q, V, A, rhs(t + dt, self._Q3, self._V3), dt, q_new, v_new)
-        return q_new, v_new
+        _rk4_finish(Q, V, A, rhs(t + dt, self._Q3, self._V3), dt, q_out, v_out)
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, dt: float):
         """One step of the current integrator from (t, q, v) without event detection; returns (q, v) at t + dt."""
@@ -309,15 +351,13 @@ class Simulator:
         every = max(1, round(options.record_interval_s / dt))
         n_rec = n_steps // every + 2  # + the last step when a stop comes between samples
         nq = self.model.nq
-        ts = np.empty(n_rec)
-        qs = np.empty((n_rec, nq))
-        vs = np.empty((n_rec, nq))
-        taus = np.empty((n_rec, nq))
-        grfs = np.empty((n_rec, len(SIDES), 2))
+        # One row per sample: t, q, v, tau, then grf per side (x, z).
+        log = np.empty((n_rec, 1 + 3 * nq + 2 * len(SIDES)))
         detector = GaitEventDetector()
         detector.prime(initially_loaded or {})
-        q = np.array(q0, dtype=float)
-        v = np.array(v0, dtype=float)
+        # Two state buffers, the step writing the one it does not read (no arrays allocated per step).
+        q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
+        q_next, v_next = np.empty_like(q), np.empty_like(v)
         self.reset_anchors(q, v)
         status, reason = "completed", ""
         rec = 0
@@ -326,10 +366,12 @@ class Simulator:
         last_strike, min_stride = -math.inf, options.min_stride_s
         hip_z = self.gait_model.q_index("root_z")
         pitch = self.gait_model.q_index("root_pitch")
+        limits = np.array([hip_z, pitch, options.fall_hip_height_m, options.fall_pitch_rad], dtype=float)
+        begin_step, finish_step_into = self.begin_step, self._finish_step_into
         with np.errstate(all="ignore"):
             for step in range(n_steps + 1):
                 t = step * dt
-                events = self.begin_step(t, q, v, detector)
+                events = begin_step(t, q, v, detector)
                 if events and options.stop_after_strides is not None:
                     for e in events:
                         if e.side == "right" and e.kind == "heel_strike" and e.time_s - last_strike >= min_stride:
@@ -340,12 +382,12 @@ class Simulator:
                 if step % every == 0 or step == n_steps:
                     # Checked at the recording rate: a failed state is caught within
                     # one record interval, at a fraction of the cost of every step.
-                    ts[rec], qs[rec], vs[rec], taus[rec], grfs[rec] = t, q, v, self.tau, self.grf
+                    verdict = _record_sample(log, rec, t, q, v, self.tau, self.grf, limits)
                     rec += 1
-                    if not math.isfinite(q @ q + v @ v) or abs(q[hip_z]) > 1e3:
+                    if verdict == _DIVERGED:
                         status, reason = "diverged", f"non-finite or runaway state at t = {t:.4f} s"
                         break
-                    if q[hip_z] < options.fall_hip_height_m or abs(q[pitch]) > options.fall_pitch_rad:
+                    if verdict == _FELL:
                         status = "fell"
                         reason = (
                             f"hip height {q[hip_z]:.3f} m, HAT pitch {math.degrees(q[pitch]):.1f} deg"
@@ -354,11 +396,14 @@ class Simulator:
                         break
                 if step == n_steps:
                     break
-                q, v = self.finish_step(t, q, v, dt)
+                finish_step_into(t, q, v, dt, q_next, v_next)
+                q, v, q_next, v_next = q_next, v_next, q, v
                 if progress is not None and step % progress_every == 0:
                     progress(t)
+        samples = log[:rec]
         return SimulationResult(
-            t=ts[:rec], q=qs[:rec], v=vs[:rec], tau=taus[:rec], grf=grfs[:rec],
+            t=samples[:, 0].copy(), q=samples[:, 1:1 + nq].copy(), v=samples[:, 1 + nq:1 + 2 * nq].copy(),
+            tau=samples[:, 1 + 2 * nq:1 + 3 * nq].copy(), grf=samples[:, 1 + 3 * nq:].reshape(rec, len(SIDES), 2).copy(),
             joint_names=self.gait_model.joint_names, events=sorted(detector.events, key=lambda e: e.time_s),
             status=status, reason=reason, dt_s=dt, integrator=options.integrator,
         )
