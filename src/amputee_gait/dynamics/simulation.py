@@ -235,6 +235,7 @@ class Simulator:
         self.motions = spatial_vectors_view(self.data.v, "joint velocities")
         self.forces = spatial_vectors_view(self.fext, "external forces")
         self.grf = self.feet.grf
+        self._vertical_grf = self.grf[:, 1]  # a view, made once: slicing costs 0.2 us a step
         self.integrator = integrator
         self._implicit = LinearlyImplicitStep(model, self._foot_ids)
         # Views of Pinocchio's M (upper triangle), b and WORLD joint Jacobians, filled in begin_step.
@@ -282,11 +283,12 @@ class Simulator:
             pin.nonLinearEffects(self.model, self.data, q, v)
             pin.computeJointJacobians(self.model, self.data, q)
             pin.crba(self.model, self.data, q)
-            grf = self.feet.compute(self.placements, self.motions, self.forces, True)
         else:
-            grf = self.contact_forces(q, v, update_anchors=True)
-        events = detector.update(t, grf[:, 1]) if detector is not None else []
-        self.controller.update(t, q, v, grf, events)
+            pin.forwardKinematics(self.model, self.data, q, v)
+        # contact_forces() and FeetContact.compute() inlined, as in rhs(): Python calls fewer every step.
+        feet_contact(self.placements, self.motions, self.forces, self._contact_workspace, True)
+        events = detector.update(t, self._vertical_grf) if detector is not None else []
+        self.controller.update(t, q, v, self.grf, events)
         self.controller.torques(t, q, v, self.tau)
         return events
 
