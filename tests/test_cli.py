@@ -89,14 +89,14 @@ def test_broken_gains_file_names_the_file_and_key(tmp_path, capsys):
 def test_bench_prints_one_json_object(capsys):
     assert main(["bench", "--json", "--walk-s", "0.2"]) == 0
     figures = json.loads(capsys.readouterr().out)
-    for key in ("aba_us", "rhs_us", "rk4_step_us", "sim_s_per_wall_s"):
+    for key in ("aba_us", "rhs_us", "rk4_step_us", "sim_s_per_wall_s", "sim_s_per_cpu_s"):
         assert figures[key] > 0
     # An RK4 step is four right-hand sides; a right-hand side includes an ABA.
     assert figures["rk4_step_us"] > 3 * figures["rhs_us"] > 3 * figures["aba_us"]
     assert figures["integrator"] == "linearly_implicit"
     for name, dt in (("linearly_implicit", 2e-3), ("rk4", 5e-4)):
         entry = figures["integrators"][name]
-        assert entry["dt_s"] == dt and entry["step_us"] > 0 and entry["sim_s_per_wall_s"] > 0
+        assert entry["dt_s"] == dt and entry["step_us"] > 0 and entry["sim_s_per_wall_s"] > 0 < entry["sim_s_per_cpu_s"]
     assert figures["sim_s_per_wall_s"] == figures["integrators"]["linearly_implicit"]["sim_s_per_wall_s"]
     pytest.importorskip("mujoco")
     assert figures["mujoco"]["mj_step_us"] > 0 and figures["mujoco"]["contacts_at_end"] == 10

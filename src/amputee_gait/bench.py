@@ -5,8 +5,10 @@ printed (best of several repeats) and never asserted.
 
 Both integrators are timed side by side under ``integrators`` (their default
 step, the cost of one step, simulated seconds per wall second of a normal walk);
-the top-level ``dt_s``, ``step_us``, ``sim_s_per_wall_s`` and ``walk_*`` keys are the
-default integrator's. When ``mujoco`` is installed (a test extra) the cost of
+the top-level ``dt_s``, ``step_us``, ``sim_s_per_wall_s``, ``sim_s_per_cpu_s`` and ``walk_*``
+keys are the default integrator's. ``sim_s_per_cpu_s`` counts the CPU time of the walk's
+thread instead of the wall time: on a shared machine it moves less when other processes
+take the cores, so it is the figure to compare across runs. When ``mujoco`` is installed (a test extra) the cost of
 ``mj_step`` on the same URDF, with the ten sole points as spheres on a floor plane,
 is printed as an anchor (:mod:`~amputee_gait.mujoco_anchor`).
 """
@@ -46,15 +48,17 @@ def _integrator_figures(gait_model, reference, parameters, integrator: str, walk
     step_us = _best_us(lambda: simulator.step(0.1, q, v, dt), steps)
     options = SimulationOptions(integrator=integrator, dt_s=dt, duration_s=walk_s)
     simulate_walk(gait_model, reference, parameters, SimulationOptions(integrator=integrator, duration_s=0.05))
-    walls = []
+    walls, cpus = [], []
     for _ in range(3):  # best of three: another process's burst costs one round, not the figure
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         result = simulate_walk(gait_model, reference, parameters, options)
         walls.append(time.perf_counter() - start)
+        cpus.append(time.thread_time() - start_cpu)
     return {
         "dt_s": dt,
         "step_us": round(step_us, 3),
         "sim_s_per_wall_s": round(result.duration_s / min(walls), 3),
+        "sim_s_per_cpu_s": round(result.duration_s / min(cpus), 3),
         "walk_status": result.status,
         "walk_simulated_s": round(result.duration_s, 3),
     }
@@ -84,6 +88,7 @@ def run_benchmark(model="normal", walk_s: float = 5.0) -> dict:
         "dt_s": default["dt_s"],
         "step_us": default["step_us"],
         "sim_s_per_wall_s": default["sim_s_per_wall_s"],
+        "sim_s_per_cpu_s": default["sim_s_per_cpu_s"],
         "walk_status": default["walk_status"],
         "walk_simulated_s": default["walk_simulated_s"],
         "aba_us": round(aba_us, 3),
@@ -111,9 +116,12 @@ def _amputee_walk_speeds(walk_s: float) -> dict[str, float]:
     for knee in SHIPPED_PROSTHESES:
         prosthesis, _ = shipped_prosthesis(knee)
         simulate_prosthesis(gait_model, side, reference, prosthesis, 1)  # compile (or load) its kernel first
-        start = time.perf_counter()
-        walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles)
-        speeds[knee] = round(walk.result.duration_s / (time.perf_counter() - start), 3)
+        walls = []
+        for _ in range(3):  # best of three, as the normal walk
+            start = time.perf_counter()
+            walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles)
+            walls.append(time.perf_counter() - start)
+        speeds[knee] = round(walk.result.duration_s / min(walls), 3)
     return speeds
 
 
