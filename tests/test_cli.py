@@ -41,8 +41,8 @@ def test_simulate_summary_has_the_documented_keys(walk_dir, readme_summary_field
     assert summary["fell"] is False
     assert summary["cycles_completed"] == 3
     assert set(summary["rms_error_deg"]) == {f"{s}_{k}" for s in ("right", "left") for k in ("hip", "knee", "ankle")}
-    # The shipped walk is held up by a residual torque, and its summary says so.
-    assert summary["hat_mode"] == "residual" and summary["residual_hat_rms_nm"] > 10.0
+    # The shipped walk is self-balanced: no torque from the world, and its summary says so.
+    assert summary["hat_mode"] == "stance_hip" and summary["residual_hat_rms_nm"] == 0.0
 
 
 def test_shipped_models_include_normal():

@@ -86,14 +86,12 @@ def test_c3d_walk_imports_as_the_same_reference_as_its_opensim_motion(exported, 
     from_c3d = load_reference(path)
     # The same walk through the .mot route, its heel strikes given in a mapping.
     (motion,) = [p for p in export_opensim(run, tmp_path) if p.name == f"{run.name}.mot"]
-    # Only the heel strikes the C3D can hold: its frames are the run's on-grid samples (a walk that
-    # stops between two samples records one more, off the C3D's grid).
-    import ezc3d
-
-    header = ezc3d.c3d(str(path))["header"]["points"]
-    last_frame_s = (header["first_frame"] + header["last_frame"] - header["first_frame"]) / header["frame_rate"]
-    strikes = {side: [e.time_s for e in run.result.events
-                      if e.side == side and e.kind == "heel_strike" and e.time_s <= last_frame_s]
+    # The heel strikes the C3D holds (its float32 event times), given to the .mot route in a mapping.
+    event = ezc3d.c3d(str(path))["parameters"]["EVENT"]
+    times = np.asarray(event["TIMES"]["value"], float).reshape(2, -1)
+    strikes = {side: [float(round(60.0 * minutes + seconds, 6)) for label, context, minutes, seconds
+                      in zip(event["LABELS"]["value"], event["CONTEXTS"]["value"], times[0], times[1])
+                      if label == "Foot Strike" and context == side.capitalize()]
                for side in ("right", "left")}
     mapping = tmp_path / "map.toml"
     mapping.write_text(

@@ -18,7 +18,8 @@ Written (``NAME.c3d``), in our lab axes (x forward, y left, z up), millimetres:
   context ``Right`` / ``Left``, as Vicon Nexus and Mokka name them.
 
 Frame 1 is the run's first sample (t = 0); the run's last, off-grid sample (the
-end time) is left out, because C3D frames are equally spaced.
+end time) is left out, because C3D frames are equally spaced, and so is an event
+after the last frame (a walk that stops at a heel strike between two samples).
 
 Read (:func:`read_c3d_walk`): the mapped angle points' X components and the
 ``Foot Strike`` events, for :mod:`.motion_reference`.
@@ -162,7 +163,10 @@ def c3d_document(run: RunToExport):
     _add_int_parameter(ezc3d, c3d, "FORCE_PLATFORM", "CHANNEL", channel)
     c3d["data"]["points"] = np.concatenate([points, np.ones((1, *points.shape[1:]))])
     c3d["data"]["analogs"] = channels.reshape(1, 6 * n_plates, frames.size)
+    last_frame_s = run.result.t[frames[-1]]
     for event in run.result.events:
+        if event.time_s > last_frame_s + 1e-9:  # the walk's last strike, at its off-grid end: past every frame
+            continue
         minutes, seconds = divmod(event.time_s - run.result.t[0], 60.0)
         c3d.add_event([minutes, seconds], context=event.side.capitalize(), label=EVENT_LABELS[event.kind])
     return c3d
