@@ -118,7 +118,9 @@ def _strides(walk: RecordedWalk, side: str) -> list[tuple[float, float]]:
     ``MIN_STRIDE_FRACTION`` of the default reference's stride after the last) is the same contact, as in
     the metrics."""
     times = np.sort(walk.heel_strikes_s.get(side, np.array([])))
-    inside = times[(times >= walk.time_s[0]) & (times <= walk.time_s[-1])]
+    # A C3D stores its event times in float32: a strike at the last sample reads back a rounding past it.
+    slack_s = 1e-6
+    inside = times[(times >= walk.time_s[0] - slack_s) & (times <= walk.time_s[-1] + slack_s)]
     return list(itertools.pairwise(merge_bounces(inside, MIN_STRIDE_FRACTION * _normal_stride_s())))
 
 
