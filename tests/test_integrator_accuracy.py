@@ -137,6 +137,17 @@ def test_prosthesis_walk_at_its_default_step_is_within_a_quarter_degree_of_rk4_c
     assert _max_leg_difference_deg(reference[0], default[0]) < 0.25
 
 
+@pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
+def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_converged(kind):
+    reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)
+    default = _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, SimulationOptions(integrator=PROSTHESIS_INTEGRATOR).dt_s)
+    (ra, ma), (rb, mb) = reference, default
+    assert ra.status == rb.status, (ra.reason, rb.reason)
+    if ra.status == "completed":  # measured over these 10 cycles: the MPK's knee 0.59 deg apart, the rest less
+        for joint in ("right_knee", "right_ankle"):
+            assert abs(ma.mean_abs_error_deg[joint] - mb.mean_abs_error_deg[joint]) < 0.75, joint
+
+
 @pytest.mark.xfail(strict=True, reason=(
     "not met, hence RK4 is the prosthesis walks' default: at 2e-3 s the linearly implicit walks of the previously "
     "shipped designs differed from RK4 at 1.25e-4 s by 19.5 deg (hydraulic: the heel-strike GRF peaked just under "
