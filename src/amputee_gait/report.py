@@ -19,6 +19,8 @@ from pathlib import Path
 from . import __version__
 from .errors import ConfigError
 from .io import DATA_DIR, atomic_write_bytes
+from .optimisation.jobs import JOBS_DIR
+from .visualisation.html_page import IMAGES_LOADED_SCRIPT, STYLE, figure_block, html_table
 from .walking.comparison import (
     CLINICAL_HEADER,
     TABLE_HEADER,
@@ -29,9 +31,6 @@ from .walking.comparison import (
 )
 from .walking.prosthesis_walk import SHIPPED_PROSTHESES
 
-# A wheel carries the top-level jobs/ inside the package; a source checkout reads it where it is.
-_PACKAGE_JOBS = Path(__file__).resolve().parent / "jobs"
-JOBS_DIR = _PACKAGE_JOBS if _PACKAGE_JOBS.is_dir() else Path(__file__).resolve().parents[2] / "jobs"
 MANIFESTS = {
     "normal": DATA_DIR / "default_gains_result.json",
     **{f"prosthesis_{k}": DATA_DIR / f"prosthesis_{k}_result.json" for k in SHIPPED_PROSTHESES},
@@ -60,24 +59,9 @@ def _run_jobs(out_dir: Path, workers: int, show_progress: bool) -> tuple[Path, l
     return normal_out / "gains.json", files
 
 
-def _figure_block(title: str, paths: list[Path], out_dir: Path, caption: str = "") -> str:
-    images = "".join(
-        f'<img src="{html.escape(str(p.relative_to(out_dir)))}" alt="{html.escape(title)}">' for p in paths
-        if p.suffix == ".png"
-    )
-    note = f"<p class=caption>{html.escape(caption)}</p>" if caption else ""
-    return f"<section><h2>{html.escape(title)}</h2>{images}{note}</section>"
-
-
-def _html_table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows)
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
-
-
 def _table_html(comparison: dict) -> str:
     return (
-        _html_table(TABLE_HEADER, comparison_rows(comparison)) +
+        html_table(TABLE_HEADER, comparison_rows(comparison)) +
         "<p class=caption>Mean absolute difference of the (prosthetic) knee flexion and ankle angle from "
         "the normal reference (Winter 1991), stride-normalised over the cycles after the first. The paper's "
         f"figures: knee {_paper_knee_figures(comparison)}; ankle "
@@ -87,7 +71,7 @@ def _table_html(comparison: dict) -> str:
 
 def _clinical_html(comparison: dict) -> str:
     return (
-        _html_table(CLINICAL_HEADER, clinical_rows(comparison)) +
+        html_table(CLINICAL_HEADER, clinical_rows(comparison)) +
         "<p class=caption>Per stride, averaged over the strides after the first (definitions in the README and "
         "in amputee_gait/gait/clinical_measures.py). P: the prosthetic side (right; for the normal walk the side "
         "a prosthesis would replace), I: the intact side. SI: Robinson's symmetry index, P against I. Toe "
@@ -106,14 +90,6 @@ def _balance_sentence(comparison: dict) -> str:
                 f"{', '.join(residual)}; its RMS is in the last column.")
     return ("Every walk is self-balanced: the HAT is held by the hips, and the only forces from the world are "
             "the ground's and gravity (the last column is zero).")
-
-
-STYLE = """
-body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }
-table { border-collapse: collapse; margin: 1em 0; } td, th { border: 1px solid #ccc; padding: 4px 10px; }
-td:not(:first-child) { text-align: right; } img { max-width: 100%; display: block; margin: 0.5em 0; }
-.caption { color: #555; font-size: 0.9em; } iframe { width: 100%; height: 560px; border: 1px solid #ccc; }
-"""
 
 
 def reproduce(
@@ -154,19 +130,19 @@ def reproduce(
     runs = [normal] + [load_run(out_dir / label, label=label) for label in comparison["prostheses"]]
     blocks = []
     saved = save_figure(joint_angles_figure(normal.result, reference), figures_dir, "normal_joint_angles")
-    blocks.append(_figure_block("Normal walk: joint angles vs Winter (1991), mean ± SD (paper Fig. 6/7)", saved,
-                                out_dir))
+    blocks.append(figure_block("Normal walk: joint angles vs Winter (1991), mean ± SD (paper Fig. 6/7)", saved,
+                               out_dir))
     saved = save_figure(stick_figure(normal.result, normal.gait_model, reference), figures_dir, "normal_stick")
-    blocks.append(_figure_block("Normal walk: stick figure of a stride (paper Fig. 5)", saved, out_dir))
+    blocks.append(figure_block("Normal walk: stick figure of a stride (paper Fig. 5)", saved, out_dir))
     saved = save_figure(grf_figure(normal.result, reference, normal.body_mass_kg), figures_dir, "normal_grf")
-    blocks.append(_figure_block("Normal walk: ground reaction forces vs Winter (1991)", saved, out_dir))
+    blocks.append(figure_block("Normal walk: ground reaction forces vs Winter (1991)", saved, out_dir))
     side = next(iter(comparison["prostheses"].values()))["prosthetic_side"] if comparison["prostheses"] else "right"
     figure = prosthetic_comparison_figure(normal.result, [(r.label, r.result) for r in runs[1:]], reference, side)
     saved = save_figure(figure, figures_dir, "prosthetic_knee_ankle")
-    blocks.append(_figure_block("Prosthetic knee and ankle vs normal, per knee type (paper Fig. 8)", saved, out_dir))
+    blocks.append(figure_block("Prosthetic knee and ankle vs normal, per knee type (paper Fig. 8)", saved, out_dir))
     for run in runs[1:]:
         saved = save_figure(joint_angles_figure(run.result, reference), figures_dir, f"{run.label}_joint_angles")
-        blocks.append(_figure_block(f"{run.label} prosthesis: all joint angles vs Winter", saved, out_dir))
+        blocks.append(figure_block(f"{run.label} prosthesis: all joint angles vs Winter", saved, out_dir))
     opt_root = out_dir / "optimisation"
     for name, manifest in MANIFESTS.items():
         folder = opt_root / name
@@ -176,7 +152,7 @@ def reproduce(
         figure = convergence_figure(folder) if folder.is_dir() else None
         if figure is not None:
             saved = save_figure(figure, figures_dir, f"convergence_{name}")
-            blocks.append(_figure_block(f"Optimisation convergence: {name}", saved, out_dir))
+            blocks.append(figure_block(f"Optimisation convergence: {name}", saved, out_dir))
     export_html(runs, out_dir / REPLAY_FILE, ReplayOptions(style="meshes", grf=True))
     elapsed = time.perf_counter() - started
     page = f"""<!DOCTYPE html>
@@ -193,14 +169,7 @@ reproduced with amputee-gait {__version__}: {cycles} gait cycles per walk, {len(
 prosthesis side by side, prosthetic segments in grey, ground reaction forces as arrows).</p>
 <iframe src="{REPLAY_FILE}" title="replay"></iframe></section>
 {''.join(blocks)}
-<script>
-// For tests and for readers: how many of the figures actually loaded.
-window.addEventListener("load", () => {{
-  const images = Array.from(document.images);
-  const loaded = images.filter((image) => image.complete && image.naturalWidth > 0).length;
-  document.body.dataset.imagesLoaded = loaded + "/" + images.length;
-}});
-</script>
+{IMAGES_LOADED_SCRIPT}
 <section><h2>Files</h2><p><a href="comparison.json">comparison.json</a>; each walk's trajectory and summary in its
 own folder ({', '.join(html.escape(r.label) for r in runs)}).</p></section>
 </body></html>

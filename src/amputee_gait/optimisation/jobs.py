@@ -46,6 +46,10 @@ from .cmaes import CmaesSettings, parse_cmaes
 from .problem import Problem
 from .toml_tables import Table
 
+# The shipped jobs (jobs/*.toml): a wheel carries the top-level jobs/ inside the package; a source
+# checkout reads it where it is.
+_PACKAGE_JOBS = Path(__file__).resolve().parents[1] / "jobs"
+JOBS_DIR = _PACKAGE_JOBS if _PACKAGE_JOBS.is_dir() else Path(__file__).resolve().parents[3] / "jobs"
 # kind -> parser of the kind's sections.
 PROBLEM_KINDS: dict[str, Callable[[Table, Path], Problem]] = {
     "normal": normal.parse_problem,

@@ -13,6 +13,7 @@ from pathlib import Path
 from .. import __version__
 from ..control.gains_file import DEFAULT_GAINS, load_gains_file
 from ..control.knees.registry import mechanisms
+from ..control.prosthesis import ProsthesisParameters
 from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.trajectory_file import save_trajectory
 from ..gait.clinical_measures import compute_clinical_measures
@@ -20,12 +21,13 @@ from ..gait.metrics import compute_metrics
 from ..gait.reference import load_reference
 from ..gait.walk_summary import walk_summary
 from ..io import write_json
-from ..model.gait_model import load_model
+from ..model.gait_model import GaitModel, load_model
 from ..model.prosthetic_model import load_prosthetic_model
 from .prosthesis_walk import DEFAULT_INTEGRATOR as PROSTHESIS_INTEGRATOR
 from .prosthesis_walk import (
     PAPER_ANKLE_MEAN_ABS_DIFF_DEG,
     SHIPPED_PROSTHESES,
+    ProsthesisWalk,
     load_prosthesis_parameters,
     simulate_prosthesis,
 )
@@ -94,24 +96,7 @@ def run_comparison(
                 walk = simulate_prosthesis(gait_model, side, reference, prosthesis, cycles,
                                            normal_gains=normal_gains, intact=intact,
                                            integrator=integrator or PROSTHESIS_INTEGRATOR)
-                entry = {
-                    "knee": prosthesis.knee,
-                    "model": str(gait_model.path),
-                    "prosthesis_file": str(path),
-                    "prosthetic_side": side,
-                    "intact_drive": intact,
-                    "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
-                    "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
-                    "paper_knee_mean_abs_diff_deg": mechanisms()[prosthesis.knee].paper_knee_mean_abs_diff_deg,
-                    "paper_ankle_mean_abs_diff_deg": (PAPER_ANKLE_MEAN_ABS_DIFF_DEG if
-                                                      mechanisms()[prosthesis.knee].paper_figure else None),
-                    **walk_summary(walk.result, walk.metrics),
-                    "hat_mode": normal.hat_mode,
-                    "clinical": compute_clinical_measures(walk.result, gait_model, walk.metrics.strides,
-                                                          affected_side=side).to_dict(),
-                    "prosthesis": prosthesis.to_dict(),
-                    **({"prosthesis_completion": completion} if completion else {}),
-                }
+                entry = prosthesis_walk_entry(walk, gait_model, prosthesis, path, intact, normal.hat_mode, completion)
                 entries[label] = entry
                 run_dir = walk_folder(out_dir, label)
                 save_trajectory(run_dir / "trajectory.npz", walk.result)
@@ -133,6 +118,32 @@ def run_comparison(
     }
     write_json(out_dir / "comparison.json", comparison)
     return comparison
+
+
+def prosthesis_walk_entry(
+    walk: ProsthesisWalk, gait_model: GaitModel, prosthesis: ProsthesisParameters, prosthesis_file: Path,
+    intact: str, hat_mode: str, completion: dict | None = None,
+) -> dict:
+    """A prosthesis walk's entry of ``comparison.json``: its knee and ankle differences beside the paper's,
+    its summary and clinical measures, and the design it walked with."""
+    mechanism = mechanisms()[prosthesis.knee]
+    return {
+        "knee": prosthesis.knee,
+        "model": str(gait_model.path),
+        "prosthesis_file": str(prosthesis_file),
+        "prosthetic_side": walk.side,
+        "intact_drive": intact,
+        "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
+        "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
+        "paper_knee_mean_abs_diff_deg": mechanism.paper_knee_mean_abs_diff_deg,
+        "paper_ankle_mean_abs_diff_deg": PAPER_ANKLE_MEAN_ABS_DIFF_DEG if mechanism.paper_figure else None,
+        **walk_summary(walk.result, walk.metrics),
+        "hat_mode": hat_mode,
+        "clinical": compute_clinical_measures(walk.result, gait_model, walk.metrics.strides,
+                                              affected_side=walk.side).to_dict(),
+        "prosthesis": prosthesis.to_dict(),
+        **({"prosthesis_completion": completion} if completion else {}),
+    }
 
 
 TABLE_HEADER = ("walk", "knee diff (deg)", "paper", "ankle diff (deg)", "paper", "cycles", "fell",
