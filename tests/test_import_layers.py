@@ -24,6 +24,7 @@ LAYERS = (
     ("control",),  # PD tracking, knee mechanisms, prosthesis and amputee controllers
     ("walking",),  # the walks and their comparison
     ("optimisation", "visualisation"),  # jobs over walks; replays and figures of walks
+    ("studies",),  # many designs: geometry sweeps that re-optimise each geometry
     ("report", "bench", "mujoco_anchor", "cli"),  # the study, the benchmark (MuJoCo as its anchor), the command line
 )
 
@@ -118,7 +119,7 @@ def test_a_downward_import_passes_and_an_undeclared_module_is_named(tmp_path):
     root = tmp_path / "amputee_gait"
     _write(root, "__init__.py")
     _write(root, "control/__init__.py", "from ..model.builder import x\nfrom ..errors import E\n")
-    _write(root, "studies/sweep.py", "from ..walking import walk\n")
+    _write(root, "surveys/sweep.py", "from ..walking import walk\n")
     assert layer_violations(root) == [
-        "amputee_gait/studies/sweep.py: 'studies' is in no layer; add it to LAYERS in test_import_layers.py"
+        "amputee_gait/surveys/sweep.py: 'surveys' is in no layer; add it to LAYERS in test_import_layers.py"
     ]

@@ -19,6 +19,7 @@ from .interop.commands import add_export_option, add_export_parser, check_export
 from .model.commands import add_model_parser
 from .optimisation.commands import add_optimise_parser
 from .output_paths import check_output_folder
+from .studies.commands import add_study_parser
 from .visualisation.commands import add_plot_parser, add_replay_parser
 
 INTEGRATOR_HELP = (
@@ -120,6 +121,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_reproduce(sub)
     _add_simulate(sub)
     add_optimise_parser(sub)
+    add_study_parser(sub)
     _add_compare(sub)
     add_model_parser(sub)
     _add_push(sub)

@@ -66,7 +66,7 @@ def run_optimise(args) -> int:
         raise ConfigError(f"job file {args.job} has no [output] folder: add one or pass --out DIR")
     # Everything that can be checked is, before a scheduler is contacted or a worker started.
     check_run_folder(out, job, args.resume)
-    package_logger = _log_to_stderr(logging.WARNING if args.quiet else logging.INFO)
+    package_logger = log_to_stderr(logging.WARNING if args.quiet else logging.INFO)
     try:
         with open_map(args.workers, args.scheduler) as evaluation_map, logging_redirect_tqdm([package_logger]):
             result = run_job(job, out, evaluation_map, resume=args.resume, show_progress=not args.quiet)
@@ -84,7 +84,7 @@ def run_optimise(args) -> int:
     return 0
 
 
-def _log_to_stderr(level: int) -> logging.Logger:
+def log_to_stderr(level: int) -> logging.Logger:
     """Send the package's log lines to stderr, unless the caller has given it a handler already."""
     package_logger = logging.getLogger("amputee_gait")
     package_logger.setLevel(level)

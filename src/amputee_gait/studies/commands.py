@@ -1,0 +1,90 @@
+"""``amputee-gait study --knee K --vary FIELD=START:STOP:N [--vary ...] --out DIR [--job FILE] [...]``.
+
+Every input is checked (:func:`~.geometry_study.plan_study`) before a worker
+starts, a scheduler is contacted or a file is written; a bad one is refused in
+one line (exit code 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from pathlib import Path
+
+from ..argtypes import positive_int
+from ..control.knees.registry import knee_names
+from ..errors import AmputeeGaitError
+from ..model.anthropometry import Subject
+from ..optimisation.commands import log_to_stderr
+
+DEFAULT_CYCLES = 20  # as reproduce's walks
+
+
+def add_study_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``study``."""
+    defaults = Subject()
+    p = subparsers.add_parser(
+        "study", help="sweep prosthesis geometries, re-optimising the knee's coefficients for each one",
+        description="For every geometry of the grid: write its URDF variant, re-optimise the knee's coefficients "
+        "with the shipped design job's settings (or --job), and walk the optimum; then the table, figures, replay "
+        "and report.html. Resumable (--resume) and parallel (--workers, --scheduler).",
+    )
+    p.add_argument("--knee", choices=knee_names(), required=True, help="knee mechanism to design for each geometry")
+    p.add_argument("--vary", action="append", required=True, metavar="FIELD=START:STOP:N",
+                   help="a prosthesis geometry field (see `amputee-gait model prosthesis --help`) and its values: "
+                   "START:STOP:N, or a list V1,V2,... (side=right,left); repeatable, for a grid")
+    p.add_argument("--out", type=Path, required=True, help="output folder (study.json, report.html, one folder per "
+                   "geometry)")
+    p.add_argument("--job", type=Path, default=None,
+                   help="design job (TOML; default: the shipped jobs/prosthesis_KNEE.toml); its [model] name is "
+                   "replaced by each geometry's model")
+    p.add_argument("--cycles", type=positive_int, default=DEFAULT_CYCLES,
+                   help=f"gait cycles of each optimum's walk (default {DEFAULT_CYCLES})")
+    p.add_argument("--mass-kg", type=float, default=defaults.mass_kg,
+                   help=f"the subject's body mass (default {defaults.mass_kg:g}: the shipped model)")
+    p.add_argument("--height-m", type=float, default=defaults.height_m,
+                   help=f"the subject's standing height (default {defaults.height_m:g})")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=positive_int, default=1,
+                       help="evaluate in N local processes, shared by every geometry's job (default 1)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="evaluate on a Dask cluster whose workers see --out, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the study in --out, reusing every finished evaluation and walk")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no per-geometry log lines")
+    p.set_defaults(handler=run_study_command)
+    return p
+
+
+def run_study_command(args) -> int:
+    """Handler of ``study``."""
+    from tqdm.contrib.logging import logging_redirect_tqdm
+
+    from ..errors import ModelError
+    from ..optimisation.parallel import SchedulerLostError, open_map
+    from .geometry_grid import parse_vary
+    from .geometry_study import STUDY_RESULT, plan_study, run_study
+    from .study_report import TABLE_FILE, write_study_report
+    from .study_table import format_study
+
+    try:
+        subject = Subject(mass_kg=args.mass_kg, height_m=args.height_m)
+    except ModelError as exc:
+        raise ModelError(f"--mass-kg {args.mass_kg:g} --height-m {args.height_m:g}: {exc}") from None
+    plan = plan_study(args.out, args.knee, [parse_vary(spec) for spec in args.vary], args.job, args.cycles,
+                      subject, args.resume)
+    package_logger = log_to_stderr(logging.WARNING if args.quiet else logging.INFO)
+    # Every job's per-generation lines would interleave across the geometries: the study logs one per geometry.
+    logging.getLogger("amputee_gait.optimisation").setLevel(logging.WARNING)
+    try:
+        with open_map(args.workers, args.scheduler) as evaluation_map, logging_redirect_tqdm([package_logger]):
+            document = run_study(plan, evaluation_map, show_progress=not args.quiet)
+    except SchedulerLostError as exc:
+        raise AmputeeGaitError(f"{exc}: every finished evaluation is safe in its geometry's log under {args.out}; "
+                               "once a scheduler is up, run the same command with --scheduler ADDRESS --resume"
+                               ) from None
+    report = write_study_report(args.out, document)
+    print(format_study(document))
+    print(f"{len(document['geometries'])} geometries in {document['wall_time_s']:.0f} s; wrote "
+          f"{args.out / STUDY_RESULT}, {args.out / TABLE_FILE} and {report} (open it in a browser)")
+    return 0

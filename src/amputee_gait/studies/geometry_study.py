@@ -1,0 +1,417 @@
+"""A geometry study: re-optimise a knee's coefficients for every geometry of a grid, then walk each optimum.
+
+``compare --model A --model B`` walks every geometry with the coefficients
+optimised for the default one, which favours the default (the hydraulic
+damper's torque scales with the cube of its lever arm). A study instead runs
+the knee's design job (the shipped ``jobs/prosthesis_<knee>.toml`` read at
+run time, or ``--job``) once per geometry of the grid (:mod:`.geometry_grid`),
+with that geometry's URDF variant as its model, and simulates each optimum.
+
+**Parallel, and each job as if alone.** Every geometry's job runs unchanged
+(:func:`~amputee_gait.optimisation.search.run_job`) in a thread of its own in
+this process, and all of them share the one evaluation map (process pool or
+Dask cluster): each job still hands the map one generation at a time, and
+while one geometry's generation waits for its slowest walk the others' fill
+the workers. A job's search depends only on the costs it is told, put back in
+item order (:mod:`~amputee_gait.optimisation.evaluator`), so each geometry's
+result is the one its job gives run alone with the same seed, whatever the
+back-end and however the jobs interleave. Stepping every geometry's optimiser
+in lockstep and submitting all populations as one batch would instead need an
+ask/tell rewrite of SciPy's searches and would idle the workers on the slowest
+geometry of every generation. On a serial map the jobs run one after another.
+A Dask cluster's workers read each geometry's model from ``DIR``, so they must
+see it (a shared file system, or a LocalCluster).
+
+**Resume.** ``DIR/geometries/<gNN_field=value>/`` holds the geometry's model
+(``transfemoral.urdf``), its job's own run folder ``optimisation/`` (job.json,
+the durable evaluations.jsonl, result.json, prosthesis.json) and its optimum's
+walk ``walk/``. ``DIR/study_record.json``, written before the first job, is
+the study as asked; ``--resume`` continues only the same study, every
+unfinished job from its log (whose own checks refuse changed inputs or code),
+and skips every finished job (result.json) and walk (summary.json): a study
+killed at any moment, even by ``kill -9``, loses only the walks that were
+running and reaches the uninterrupted study's result.
+
+``DIR/study.json`` is written last of the results (then the report,
+:mod:`.study_report`): per geometry its parameters, its optimum, every outcome
+measure of its walk and whether it fell. Geometries are ranked by their
+optimum's design cost (the job's own cost, over the job's cycles).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import threading
+import time
+from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
+from contextlib import closing
+from dataclasses import dataclass
+from pathlib import Path
+
+from .. import __version__
+from ..control.gains_file import load_gains
+from ..control.knees.registry import mechanisms
+from ..control.prosthesis import ProsthesisParameters
+from ..dynamics.integrators import LINEARLY_IMPLICIT
+from ..dynamics.simulation import SimulationResult
+from ..dynamics.trajectory_file import save_trajectory
+from ..errors import ConfigError
+from ..gait.reference import load_reference
+from ..io import read_json, write_json
+from ..model.anthropometry import Subject
+from ..model.gait_model import resolve_model_path
+from ..model.prosthesis_fit import leg_lengths
+from ..model.prosthetic_model import load_prosthetic_model
+from ..optimisation.jobs import JOBS_DIR, Job, load_job
+from ..optimisation.parallel import EvaluationMap, SerialMap
+from ..optimisation.run_folder import LOG, RESULT, check_run_folder
+from ..optimisation.search import run_job
+from ..output_paths import check_output_folder
+from ..walking.comparison import prosthesis_walk_entry
+from ..walking.prosthesis_walk import simulate_prosthesis
+from ..walking.runs import format_number, run_normal_walk
+from .geometry_grid import GeometryPoint, VariedField, geometry_grid
+
+logger = logging.getLogger(__name__)
+
+STUDY_RECORD = "study_record.json"
+STUDY_RESULT = "study.json"
+GEOMETRIES = "geometries"
+NORMAL = "normal"
+MODEL_FILE = "transfemoral.urdf"
+BASE_MODEL_FILE = "base_normal.urdf"
+OPTIMISATION, WALK = "optimisation", "walk"
+SUMMARY = "summary.json"
+
+
+class StudyStopped(RuntimeError):
+    """Another geometry's job failed: this one stops at its next finished walk (its log intact)."""
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """A checked study, ready to run: nothing is written until :func:`run_study`.
+
+    Attributes:
+        out_dir: the study's folder.
+        knee: the knee mechanism studied.
+        fields: the varied fields, in ``--vary`` order.
+        points: every geometry of the grid.
+        job: the design job as read; each geometry runs it with its own model (:meth:`job_for`).
+        subject: the subject the normal model is built for.
+        base_model: the normal model the variants edit (``DIR/base_normal.urdf`` for a subject of its own).
+        cycles: gait cycles of each optimum's walk and of the normal walk.
+        resume: continue the study recorded in ``out_dir``.
+    """
+
+    out_dir: Path
+    knee: str
+    fields: tuple[VariedField, ...]
+    points: tuple[GeometryPoint, ...]
+    job: Job
+    subject: Subject
+    base_model: Path
+    cycles: int
+    resume: bool
+
+    def folder(self, point: GeometryPoint) -> Path:
+        return self.out_dir / GEOMETRIES / point.folder_name(len(self.points))
+
+    def job_for(self, point: GeometryPoint) -> Job:
+        """The design job with this geometry's model (the job's own ``[model] name`` is the study's to set)."""
+        problem = dataclasses.replace(self.job.problem, model=str(self.folder(point) / MODEL_FILE))
+        return dataclasses.replace(self.job, problem=problem, output_dir=None)
+
+    def record(self) -> dict:
+        """What identifies the study (``study_record.json``); a resume must ask for the same."""
+        return {
+            "knee": self.knee,
+            "vary": [{"name": f.name, "values": list(f.values)} for f in self.fields],
+            "job_sha256": self.job.sha256,
+            "job_file": str(self.job.source),
+            "job": self.job.to_dict(),
+            "subject": dataclasses.asdict(self.subject),
+            "cycles": self.cycles,
+            "folders": [point.folder_name(len(self.points)) for point in self.points],
+        }
+
+
+def shipped_job(knee: str) -> Path:
+    """The shipped design job of ``knee`` (read at run time: it may be re-made between releases)."""
+    path = JOBS_DIR / f"prosthesis_{knee}.toml"
+    if not path.is_file():
+        raise ConfigError(f"--knee {knee} has no shipped design job ({path}); give one with --job FILE")
+    return path
+
+
+def plan_study(out_dir: Path, knee: str, fields: list[VariedField], job_file: Path | None, cycles: int,
+               subject: Subject | None = None, resume: bool = False) -> StudyPlan:
+    """Check everything a study needs, writing nothing; see the module docstring.
+
+    Raises:
+        ConfigError, ModelError: one line naming what is wrong (a field, its valid range, a file, a key).
+    """
+    from ..model.normal_urdf import build_normal_robot, urdf_bytes
+
+    out_dir = Path(out_dir)
+    if knee not in mechanisms():
+        raise ConfigError(f"--knee {knee}: expected one of {', '.join(mechanisms())}")
+    subject = subject or Subject()
+    job = load_job(job_file or shipped_job(knee), {"prosthesis": {"knee": knee}})
+    if job.kind != "prosthesis":
+        raise ConfigError(f"job file {job.source} has kind = {job.kind!r}; a study runs kind = 'prosthesis' jobs")
+    if subject == Subject():
+        base_model = resolve_model_path("normal")
+        base_xml = base_model.read_bytes()
+    else:
+        if job.problem.intact == "replay":
+            raise ConfigError(f"job file {job.source}: model.intact = 'replay' replays the shipped subject's "
+                              "torques, which do not fit another subject; use intact = 'pd' with --mass-kg/--height-m")
+        base_model = out_dir / BASE_MODEL_FILE
+        base_xml = urdf_bytes(build_normal_robot(subject))
+    lengths = {}
+
+    def legs_of(side: str):
+        if side not in lengths:
+            lengths[side] = leg_lengths(base_xml, side, str(base_model))
+        return lengths[side]
+
+    points = geometry_grid(list(fields), legs_of, mechanisms()[knee].frames)
+    plan = StudyPlan(out_dir, knee, tuple(fields), tuple(points), job, subject, base_model, cycles, resume)
+    _check_study_folder(plan)
+    return plan
+
+
+def _check_study_folder(plan: StudyPlan) -> None:
+    """Refuse an occupied folder (without ``--resume``) or another study's (with it); check each job's folder."""
+    out_dir = plan.out_dir
+    check_output_folder(out_dir)
+    existing = sorted(p.name for p in (out_dir.iterdir() if out_dir.is_dir() else ())
+                      if not (p.name.startswith(".") and p.name.endswith(".tmp")))
+    if existing and not plan.resume:
+        raise ConfigError(f"output folder {out_dir} is not empty ({', '.join(existing[:4])}"
+                          f"{', ...' if len(existing) > 4 else ''}): pass --resume to continue the study recorded "
+                          "there, or choose another --out")
+    if not existing:
+        return
+    record_path = out_dir / STUDY_RECORD
+    if not record_path.is_file():
+        raise ConfigError(f"cannot resume in {out_dir}: it has no {STUDY_RECORD}, so it holds no study; "
+                          "choose another --out")
+    recorded, asked = read_json(record_path, "study record"), plan.record()
+    changed = [key for key in ("knee", "vary", "job_sha256", "subject", "cycles") if recorded.get(key) != asked[key]]
+    if changed:
+        raise ConfigError(f"cannot resume in {out_dir}: the study asked for differs from the one in {record_path} "
+                          f"in {', '.join(changed)}; resume with the same flags and job, or choose another --out")
+    for point in plan.points:
+        folder = plan.folder(point) / OPTIMISATION
+        if (folder / "job.json").is_file():
+            check_run_folder(folder, plan.job_for(point), resume=True)
+
+
+class SharedMap:
+    """The study's one evaluation map, shared by every geometry's job.
+
+    It counts each finished walk on the study's progress bar, and once
+    :attr:`stop` is set (a job failed, or the user interrupted) every other job
+    stops at its next finished walk, which it has logged.
+    """
+
+    def __init__(self, inner: EvaluationMap, tick):
+        self.inner = inner
+        self.description = inner.description
+        self.stop = threading.Event()
+        self._tick = tick
+
+    def imap_unordered(self, fn, items: list):
+        with closing(self.inner.imap_unordered(fn, items)) as results:
+            for i, result in results:
+                if self.stop.is_set():
+                    raise StudyStopped("the study is stopping")
+                self._tick(1)
+                yield i, result
+
+    def close(self) -> None:
+        """The inner map is its opener's to close."""
+
+
+@dataclass(frozen=True)
+class OptimumWalk:
+    """What a worker needs to walk a geometry's optimum (picklable: paths, numbers, a dict).
+
+    Attributes:
+        model: the geometry's URDF.
+        prosthesis: the optimum, as ``prosthesis.json``'s ``prosthesis`` object.
+        prosthesis_file: that file (recorded in the walk's entry).
+        reference, normal_gains, intact, integrator, dt_s: the job's.
+        cycles: gait cycles to walk.
+    """
+
+    model: str
+    prosthesis: dict
+    prosthesis_file: str
+    reference: str
+    normal_gains: str
+    intact: str
+    integrator: str
+    dt_s: float
+    cycles: int
+
+
+def walk_optimum(spec: OptimumWalk) -> tuple[dict, SimulationResult]:
+    """Walk a geometry's optimum: its comparison entry (outcome measures) and the walk (a worker's task)."""
+    gait_model, side = load_prosthetic_model(spec.model)
+    prosthesis = ProsthesisParameters.from_dict(spec.prosthesis, source=f"prosthesis file {spec.prosthesis_file}")
+    gains = Path(spec.normal_gains)
+    walk = simulate_prosthesis(gait_model, side, load_reference(spec.reference), prosthesis, spec.cycles,
+                               normal_gains=gains, intact=spec.intact, dt_s=spec.dt_s, integrator=spec.integrator)
+    entry = prosthesis_walk_entry(walk, gait_model, prosthesis, Path(spec.prosthesis_file), spec.intact,
+                                  load_gains(gains).hat_mode)
+    return entry, walk.result
+
+
+def _logged(folder: Path) -> int:
+    log = folder / LOG
+    return log.read_bytes().count(b"\n") if log.is_file() else 0
+
+
+class _StudyRun:
+    """One run of a plan: the shared map, the progress bar, each geometry's job and walk."""
+
+    def __init__(self, plan: StudyPlan, evaluation_map: EvaluationMap, show_progress: bool):
+        from tqdm import tqdm
+
+        self.plan = plan
+        jobs = [plan.job_for(p) for p in plan.points]
+        total = sum(job.evaluation_budget for job in jobs) + len(plan.points)
+        done = sum(min(_logged(plan.folder(p) / OPTIMISATION), job.evaluation_budget)
+                   + (plan.folder(p) / WALK / SUMMARY).is_file() for p, job in zip(plan.points, jobs))
+        self.bar = tqdm(total=total, initial=done, unit="walk", desc=f"study of {len(plan.points)} geometries",
+                        disable=None if show_progress else True, dynamic_ncols=True)
+        self._lock = threading.Lock()
+        self.map = SharedMap(evaluation_map, self.tick)
+        self.finished = 0
+
+    def tick(self, n: int) -> None:
+        with self._lock:
+            self.bar.update(n)
+
+    def geometry(self, point: GeometryPoint) -> dict:
+        """Run (or take the finished) job and walk of ``point``; return its study.json entry."""
+        plan = self.plan
+        folder = plan.folder(point)
+        job = plan.job_for(point)
+        opt_dir = folder / OPTIMISATION
+        if (opt_dir / RESULT).is_file():
+            result = read_json(opt_dir / RESULT, "optimisation result")
+        else:
+            result = run_job(job, opt_dir, self.map, resume=plan.resume, show_progress=False)
+            self.tick(max(0, job.evaluation_budget - result["n_evaluations"]))  # a search that stopped early
+        design = read_json(opt_dir / "prosthesis.json", "prosthesis")
+        walk_dir = folder / WALK
+        if (walk_dir / SUMMARY).is_file():
+            entry = read_json(walk_dir / SUMMARY, "run summary")
+        else:
+            problem = job.problem
+            spec = OptimumWalk(problem.model, design["prosthesis"], str(opt_dir / "prosthesis.json"),
+                               problem.reference, str(problem.normal_gains_path), problem.intact,
+                               problem.integrator, problem.dt_s, plan.cycles)
+            [(_, (entry, walk))] = list(self.map.imap_unordered(walk_optimum, [spec]))
+            entry = {**entry, "cycles_requested": plan.cycles, "reference": problem.reference}
+            save_trajectory(walk_dir / "trajectory.npz", walk)
+            write_json(walk_dir / SUMMARY, entry)  # last: the walk is done when its summary exists
+        with self._lock:
+            self.finished += 1
+            logger.info("geometry %d/%d finished (%s): design cost %.4g after %d evaluations, knee %s deg, "
+                        "ankle %s deg%s", self.finished, len(plan.points), point.label, result["best_cost"],
+                        result["n_evaluations"], format_number(entry["knee_mean_abs_diff_deg"], ".1f"),
+                        format_number(entry["ankle_mean_abs_diff_deg"], ".1f"), ", fell" if entry["fell"] else "")
+        return {
+            "index": point.index,
+            "label": point.label,
+            "folder": str(folder.relative_to(plan.out_dir)),
+            "varied": dict(point.varied),
+            "geometry": dataclasses.asdict(point.geometry),
+            "model": job.problem.model,
+            "optimum": {
+                "best_cost": result["best_cost"],
+                "best_params": result["best_params"],
+                "prosthesis": design["prosthesis"],
+                "n_evaluations": result["n_evaluations"],
+                "compute_time_s": result["compute_time_s"],
+            },
+            "outcome": entry,
+            "fell": entry["fell"],
+        }
+
+
+def _write_models(plan: StudyPlan) -> None:
+    """The base model (for a subject of its own) and every geometry's variant, each unless already there."""
+    from ..model.normal_urdf import build_normal_robot, write_urdf
+    from ..model.prosthesis_urdf import write_prosthesis_urdf
+
+    if plan.base_model == plan.out_dir / BASE_MODEL_FILE and not plan.base_model.is_file():
+        write_urdf(build_normal_robot(plan.subject), plan.base_model)
+    for point in plan.points:
+        path = plan.folder(point) / MODEL_FILE
+        if not path.is_file():  # on a resume its hash is checked against the job's record instead
+            write_prosthesis_urdf(plan.base_model, path, point.geometry)
+
+
+def run_study(plan: StudyPlan, evaluation_map: EvaluationMap | None = None, show_progress: bool = True) -> dict:
+    """Run (or continue) ``plan``: every geometry's job and walk, the normal walk, ``study.json``; return it."""
+    started = time.perf_counter()
+    evaluation_map = evaluation_map or SerialMap()
+    plan.out_dir.mkdir(parents=True, exist_ok=True)
+    if not (plan.out_dir / STUDY_RECORD).is_file():
+        write_json(plan.out_dir / STUDY_RECORD, plan.record())
+    _write_models(plan)
+    run = _StudyRun(plan, evaluation_map, show_progress)
+    logger.info("study of %d geometries of the %s knee, job %s, %s, output %s", len(plan.points), plan.knee,
+                plan.job.source, evaluation_map.description, plan.out_dir)
+    threads = 1 if isinstance(evaluation_map, SerialMap) else len(plan.points)
+    entries: dict[int, dict] = {}
+    try:
+        with ThreadPoolExecutor(max_workers=threads, thread_name_prefix="geometry") as pool:
+            futures = {pool.submit(run.geometry, point): point for point in plan.points}
+            try:
+                # The normal walk (Fig. 8's reference, the replay's first walker) runs here meanwhile.
+                _normal_walk(plan)
+                done, _ = wait(futures, return_when=FIRST_EXCEPTION)
+                failed = [f for f in done if f.exception() is not None]
+                if failed:
+                    raise failed[0].exception()
+            except BaseException:
+                run.map.stop.set()
+                raise
+            entries = {futures[f].index: f.result() for f in futures}
+    finally:
+        run.bar.close()
+    geometries = [entries[point.index] for point in plan.points]
+    ranked = sorted(geometries, key=lambda g: g["optimum"]["best_cost"])
+    document = {
+        **plan.record(),
+        "base_model": str(plan.base_model),
+        "normal_walk": NORMAL,
+        "backend": evaluation_map.description,
+        "wall_time_s": time.perf_counter() - started,
+        "resumed": plan.resume,
+        "ranked_by": "the design cost of each geometry's optimum (the job's cost over its own cycles)",
+        "best": ranked[0]["index"],
+        "worst": ranked[-1]["index"],
+        "geometries": geometries,
+        "amputee_gait_version": __version__,
+    }
+    write_json(plan.out_dir / STUDY_RESULT, document)
+    return document
+
+
+def _normal_walk(plan: StudyPlan) -> None:
+    """The subject's normal walk under the job's gains and reference, unless it is already there."""
+    folder = plan.out_dir / NORMAL
+    if (folder / SUMMARY).is_file():
+        return
+    problem = plan.job.problem
+    run_normal_walk(folder, model=str(plan.base_model), gains=problem.normal_gains_path, reference=problem.reference,
+                    cycles=plan.cycles, show_progress=False, integrator=LINEARLY_IMPLICIT)
