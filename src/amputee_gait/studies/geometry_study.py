@@ -27,10 +27,11 @@ see it (a shared file system, or a LocalCluster).
 the durable evaluations.jsonl, result.json, prosthesis.json) and its optimum's
 walk ``walk/``. ``DIR/study_record.json``, written before the first job, is
 the study as asked; ``--resume`` continues only the same study, every
-unfinished job from its log (whose own checks refuse changed inputs or code),
-and skips every finished job (result.json) and walk (summary.json): a study
-killed at any moment, even by ``kill -9``, loses only the walks that were
-running and reaches the uninterrupted study's result.
+unfinished job from its log with the code that started it (the job's own
+checks also refuse changed inputs), and skips every finished job (result.json)
+and walk (summary.json): a study killed at any moment, even by ``kill -9``,
+loses only the walks that were running and reaches the uninterrupted study's
+result. A finished study resumed only writes its report again, with any code.
 
 ``DIR/study.json`` is written last of the results (then the report,
 :mod:`.study_report`): per geometry its parameters, its optimum, every outcome
@@ -63,6 +64,7 @@ from ..model.anthropometry import Subject
 from ..model.gait_model import resolve_model_path
 from ..model.prosthesis_fit import leg_lengths
 from ..model.prosthetic_model import load_prosthetic_model
+from ..optimisation.job_inputs import source_sha256
 from ..optimisation.jobs import JOBS_DIR, Job, load_job
 from ..optimisation.parallel import EvaluationMap, SerialMap
 from ..optimisation.run_folder import LOG, RESULT, check_run_folder
@@ -118,6 +120,11 @@ class StudyPlan:
     def folder(self, point: GeometryPoint) -> Path:
         return self.out_dir / GEOMETRIES / point.folder_name(len(self.points))
 
+    def finished(self, point: GeometryPoint) -> bool:
+        """Whether the geometry's job and its optimum's walk are done (their last files are written)."""
+        folder = self.folder(point)
+        return (folder / OPTIMISATION / RESULT).is_file() and (folder / WALK / SUMMARY).is_file()
+
     def job_for(self, point: GeometryPoint) -> Job:
         """The design job with this geometry's model (the job's own ``[model] name`` is the study's to set)."""
         problem = dataclasses.replace(self.job.problem, model=str(self.folder(point) / MODEL_FILE))
@@ -133,6 +140,7 @@ class StudyPlan:
             "job": self.job.to_dict(),
             "subject": dataclasses.asdict(self.subject),
             "cycles": self.cycles,
+            "source_sha256": source_sha256(),
             "folders": [point.folder_name(len(self.points)) for point in self.points],
         }
 
@@ -200,11 +208,18 @@ def _check_study_folder(plan: StudyPlan) -> None:
         raise ConfigError(f"cannot resume in {out_dir}: it has no {STUDY_RECORD}, so it holds no study; "
                           "choose another --out")
     recorded, asked = read_json(record_path, "study record"), plan.record()
-    changed = [key for key in ("knee", "vary", "job_sha256", "subject", "cycles") if recorded.get(key) != asked[key]]
+    unfinished = [point for point in plan.points if not plan.finished(point)]
+    # What the study asks for, in words. Finished work is kept as it is; unfinished work must be continued by
+    # the code that started it, or one study would mix two costs (a finished study can be re-reported by any).
+    compared = {"knee": "--knee", "vary": "--vary", "job_sha256": "the job", "subject": "--mass-kg/--height-m",
+                "cycles": "--cycles"}
+    if unfinished or not (out_dir / NORMAL / SUMMARY).is_file():
+        compared["source_sha256"] = "the amputee_gait source code"
+    changed = [what for key, what in compared.items() if recorded.get(key) != asked[key]]
     if changed:
-        raise ConfigError(f"cannot resume in {out_dir}: the study asked for differs from the one in {record_path} "
-                          f"in {', '.join(changed)}; resume with the same flags and job, or choose another --out")
-    for point in plan.points:
+        raise ConfigError(f"cannot resume in {out_dir}: {', '.join(changed)} differ(s) from the study recorded in "
+                          f"{record_path}; resume with the same ones, or start the changed study with another --out")
+    for point in unfinished:
         folder = plan.folder(point) / OPTIMISATION
         if (folder / "job.json").is_file():
             check_run_folder(folder, plan.job_for(point), resume=True)
