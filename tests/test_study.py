@@ -124,6 +124,12 @@ def test_an_output_folder_that_is_a_file_is_refused(tmp_path, capsys):
     assert out.read_text() == "not a folder"
 
 
+def test_a_range_gives_its_values_as_written_and_a_list_its_own():
+    assert parse_vary("damper_a_m=0.02:0.06:5").values == (0.02, 0.03, 0.04, 0.05, 0.06)  # not 0.030000000000000002
+    assert parse_vary("side=left,right").values == ("left", "right")
+    assert parse_vary("pylon_length_m=0.4").values == (0.4,)
+
+
 def test_a_fields_valid_range_is_the_geometry_that_fits():
     legs = leg_lengths(resolve_model_path("normal").read_bytes(), "right", "normal")
     values = dataclasses.asdict(ProsthesisGeometry())

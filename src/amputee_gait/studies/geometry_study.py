@@ -162,7 +162,8 @@ def plan_study(out_dir: Path, knee: str, fields: list[VariedField], job_file: Pa
     """
     from ..model.normal_urdf import build_normal_robot, urdf_bytes
 
-    out_dir = Path(out_dir)
+    # Absolute: every job records its model by path, and a Dask worker may run in another folder.
+    out_dir = Path(out_dir).resolve()
     if knee not in mechanisms():
         raise ConfigError(f"--knee {knee}: expected one of {', '.join(mechanisms())}")
     subject = subject or Subject()
@@ -248,7 +249,7 @@ class SharedMap:
                 yield i, result
 
     def close(self) -> None:
-        """The inner map is its opener's to close."""
+        """Nothing to release: the inner map is its opener's to close (the protocol asks for the method)."""
 
 
 @dataclass(frozen=True)
@@ -306,7 +307,7 @@ class _StudyRun:
                         disable=None if show_progress else True, dynamic_ncols=True)
         self._lock = threading.Lock()
         self.map = SharedMap(evaluation_map, self.tick)
-        self.finished = 0
+        self.n_done = 0
 
     def tick(self, n: int) -> None:
         with self._lock:
@@ -322,7 +323,7 @@ class _StudyRun:
             result = read_json(opt_dir / RESULT, "optimisation result")
         else:
             result = run_job(job, opt_dir, self.map, resume=plan.resume, show_progress=False)
-            self.tick(max(0, job.evaluation_budget - result["n_evaluations"]))  # a search that stopped early
+        self.tick(max(0, job.evaluation_budget - result["n_evaluations"]))  # a search that stopped early
         design = read_json(opt_dir / "prosthesis.json", "prosthesis")
         walk_dir = folder / WALK
         if (walk_dir / SUMMARY).is_file():
@@ -337,9 +338,9 @@ class _StudyRun:
             save_trajectory(walk_dir / "trajectory.npz", walk)
             write_json(walk_dir / SUMMARY, entry)  # last: the walk is done when its summary exists
         with self._lock:
-            self.finished += 1
+            self.n_done += 1
             logger.info("geometry %d/%d finished (%s): design cost %.4g after %d evaluations, knee %s deg, "
-                        "ankle %s deg%s", self.finished, len(plan.points), point.label, result["best_cost"],
+                        "ankle %s deg%s", self.n_done, len(plan.points), point.label, result["best_cost"],
                         result["n_evaluations"], format_number(entry["knee_mean_abs_diff_deg"], ".1f"),
                         format_number(entry["ankle_mean_abs_diff_deg"], ".1f"), ", fell" if entry["fell"] else "")
         return {

@@ -89,7 +89,9 @@ def heat_map_figure(document: dict) -> Figure:
                 text = "n/a" if math.isnan(grid[j, i]) else f"{grid[j, i]:.3g}"
                 if cell[(a, b)]["fell"]:
                     text += "\nfell"
-                ax.text(i, j, text, ha="center", va="center", fontsize="small", color="white")
+                # viridis_r is bright at the low end: dark text there, light text on the dark high end.
+                light = not math.isnan(grid[j, i]) and image.norm(grid[j, i]) > 0.5
+                ax.text(i, j, text, ha="center", va="center", fontsize="small", color="white" if light else "black")
         ax.set_xticks(range(len(vx)), [shown(v) for v in vx])
         ax.set_yticks(range(len(vy)), [shown(v) for v in vy])
         ax.set_xlabel(fx)

@@ -22,7 +22,7 @@ from ..visualisation.replay_options import ReplayOptions
 from ..visualisation.run_data import load_run
 from .geometry_grid import shown
 from .study_figures import heat_map_figure, outcomes_figure
-from .study_table import format_study, markdown_study, study_header, study_rows
+from .study_table import markdown_study, study_header, study_rows
 
 TABLE_FILE = "table.md"
 REPLAY_FILE = "replay.html"
@@ -95,8 +95,7 @@ its optimum walked for {document['cycles']} cycles. {html.escape(document['backe
 <p class=caption>Knee and ankle diff: mean absolute difference of the prosthetic joint from the normal reference,
 stride-normalised over the cycles after the first. P: the prosthetic side. SI: Robinson's symmetry index, P against
 the intact side (definitions in the README and amputee_gait/gait/clinical_measures.py).</p>
-<h2>Optimised coefficients</h2>{html_table(optimum_header, optimum_rows)}
-<pre>{html.escape(format_study(document))}</pre></section>
+<h2>Optimised coefficients</h2>{html_table(optimum_header, optimum_rows)}</section>
 <section><h2>Replay of the best geometry</h2><p><a href="{REPLAY_FILE}">Open the replay</a> (self-contained,
 offline: the normal walk beside the best geometry's, prosthetic segments in grey).</p>
 <iframe src="{REPLAY_FILE}" title="replay"></iframe></section>
