@@ -411,7 +411,8 @@ def run_study(plan: StudyPlan, evaluation_map: EvaluationMap | None = None, show
         "base_model": str(plan.base_model),
         "normal_walk": NORMAL,
         "backend": evaluation_map.description,
-        "wall_time_s": time.perf_counter() - started,
+        "wall_time_s": time.perf_counter() - started,  # this run's (since the resume, for a resumed one)
+        "compute_time_s": sum(g["optimum"]["compute_time_s"] for g in geometries),  # every evaluation, in workers
         "resumed": plan.resume,
         "ranked_by": "the design cost of each geometry's optimum (the job's cost over its own cycles)",
         "best": ranked[0]["index"],

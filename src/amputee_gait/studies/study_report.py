@@ -88,8 +88,9 @@ def write_study_report(out_dir: Path, document: dict) -> Path:
 <h1>Geometry study of the {html.escape(document['knee'])} knee</h1>
 <p>amputee-gait {__version__}: {len(document['geometries'])} geometries varying {html.escape(fields)}; each one's
 coefficients re-optimised by the job {html.escape(str(document['job_file']))} ({evaluations} evaluations in all), then
-its optimum walked for {document['cycles']} cycles. {html.escape(document['backend'])},
-{document['wall_time_s']:.0f} s{' (this run, resumed)' if document['resumed'] else ''}. Ranked by
+its optimum walked for {document['cycles']} cycles. {html.escape(document['backend'])}:
+{document['wall_time_s']:.0f} s{' since the resume' if document['resumed'] else ''}; the evaluations took
+{document['compute_time_s']:.0f} s of compute in all. Ranked by
 {html.escape(document['ranked_by'])}: best {html.escape(best['label'])}, worst {html.escape(worst['label'])}.</p>
 <section><h2>Outcome measures per geometry</h2>{html_table(study_header(document), study_rows(document))}
 <p class=caption>Knee and ankle diff: mean absolute difference of the prosthetic joint from the normal reference,
