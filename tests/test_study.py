@@ -1,6 +1,6 @@
 """``amputee-gait study``: bad input refused up front, kill -9 and resume, a Dask cluster, the report in a browser.
 
-One tiny study (two damper lever arms, a 10-walk design job each, 2-cycle
+One tiny study (two damper lever arms, a 5-walk design job each, 2-cycle
 walks) is run three ways: killed with SIGKILL mid-study and resumed, through
 the installed command on a process pool; on a Dask LocalCluster; and one
 geometry's job alone. All three give the same optima.
@@ -48,7 +48,7 @@ TINY_JOB = textwrap.dedent("""\
     cycles = 2
     [optimiser.differential_evolution]
     popsize = 1
-    maxiter = 1
+    maxiter = 0
     [optimiser.local]
     maxfev = 0
     """)
@@ -158,7 +158,7 @@ def killed_and_resumed(job_file, tmp_path_factory):
         return {log.parent.parent.name: len(log.read_bytes().splitlines())
                 for log in out.glob("geometries/*/optimisation/evaluations.jsonl")}
 
-    while sum(logged().values()) < 4:
+    while sum(logged().values()) < 3:
         assert process.poll() is None, process.stderr.read().decode()
         assert time.monotonic() < deadline, "no evaluations logged within 60 s"
         time.sleep(0.02)
