@@ -29,7 +29,8 @@ from amputee_gait.model.prosthesis_geometry import ProsthesisGeometry
 from amputee_gait.optimisation.parallel import DaskMap, SerialMap
 from amputee_gait.optimisation.search import run_job
 from amputee_gait.studies.geometry_grid import parse_vary
-from amputee_gait.studies.geometry_study import plan_study, run_study
+from amputee_gait.studies.geometry_study import run_study
+from amputee_gait.studies.study_plan import plan_study
 
 TINY_JOB = textwrap.dedent("""\
     kind = "prosthesis"

@@ -63,7 +63,8 @@ def run_study_command(args) -> int:
     from ..errors import ModelError
     from ..optimisation.parallel import SchedulerLostError, open_map
     from .geometry_grid import parse_vary
-    from .geometry_study import STUDY_RESULT, plan_study, run_study
+    from .geometry_study import run_study
+    from .study_plan import STUDY_RESULT, plan_study
     from .study_report import TABLE_FILE, write_study_report
     from .study_table import format_study
 
