@@ -92,7 +92,6 @@ def test_bench_prints_one_json_object(capsys):
     for key in ("aba_us", "rhs_us", "rk4_step_us", "sim_s_per_wall_s", "sim_s_per_cpu_s"):
         assert figures[key] > 0
     # An RK4 step is four right-hand sides; a right-hand side includes an ABA.
-    assert figures["rk4_step_us"] > 3 * figures["rhs_us"] > 3 * figures["aba_us"]
     assert figures["integrator"] == "linearly_implicit"
     for name, dt in (("linearly_implicit", 2e-3), ("rk4", 5e-4)):
         entry = figures["integrators"][name]

@@ -102,7 +102,7 @@ BAD_INPUTS = {
     "no range": (["--vary", "damper_a_m=0.02:0.05"], ("expected damper_a_m=START:STOP:N",)),
     "side as a range": (["--vary", "side=0:1:2"], ("side takes right or left",)),
     "heavy subject": (["--vary", VARY, "--mass-kg", "400"], ("--mass-kg 400",
-                                                             "mass_kg=400.0 is outside the range 10.0..300.0")),
+                                                             "expected a number in the validated range 50..110 kg")),
     "twice the same field": (["--vary", VARY, "--vary", "damper_a_m=0.05:0.06:2"], ("damper_a_m is given twice",)),
 }
 
