@@ -191,6 +191,11 @@ def test_the_study_writes_its_results_table_figures_and_report(killed_and_resume
         assert g["geometry"]["damper_a_m"] == g["varied"]["damper_a_m"]
         assert g["outcome"]["clinical"]["affected_side"] == "right" and isinstance(g["fell"], bool)
         assert f'xyz="-{g["varied"]["damper_a_m"]} 0.0 -0.441"' in Path(g["model"]).read_text()  # the damper's frame
+        # The optimum walked is the job's own (the same 2 cycles): its file read back in its dimensionless form
+        # (a last-bit rounding of the coefficients: measured 2.4e-12 apart; read as absolute values, it falls).
+        best = g["optimum"]["best_metrics"]
+        assert g["fell"] == best["fell"] and g["outcome"]["duration_s"] == best["duration_s"]
+        assert g["outcome"]["knee_mean_abs_diff_deg"] == pytest.approx(best["knee_mean_abs_diff_deg"], rel=1e-9)
     costs = {g["index"]: g["optimum"]["best_cost"] for g in document["geometries"]}
     assert costs[document["best"]] == min(costs.values()) and costs[document["worst"]] == max(costs.values())
     table = (out / "table.md").read_text()

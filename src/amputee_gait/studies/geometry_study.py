@@ -51,7 +51,6 @@ from pathlib import Path
 
 from .. import __version__
 from ..control.gains_file import load_gains
-from ..control.prosthesis import ProsthesisParameters
 from ..dynamics.integrators import LINEARLY_IMPLICIT
 from ..dynamics.simulation import SimulationResult
 from ..dynamics.trajectory_file import save_trajectory
@@ -62,7 +61,7 @@ from ..optimisation.parallel import EvaluationMap, SerialMap
 from ..optimisation.run_folder import LOG, RESULT
 from ..optimisation.search import run_job
 from ..walking.comparison import prosthesis_walk_entry
-from ..walking.prosthesis_walk import simulate_prosthesis
+from ..walking.prosthesis_walk import load_prosthesis_parameters, simulate_prosthesis
 from ..walking.runs import format_number, run_normal_walk
 from .geometry_grid import GeometryPoint
 from .study_plan import (
@@ -112,18 +111,16 @@ class SharedMap:
 
 @dataclass(frozen=True)
 class OptimumWalk:
-    """What a worker needs to walk a geometry's optimum (picklable: paths, numbers, a dict).
+    """What a worker needs to walk a geometry's optimum (picklable: paths and numbers).
 
     Attributes:
         model: the geometry's URDF.
-        prosthesis: the optimum, as ``prosthesis.json``'s ``prosthesis`` object.
-        prosthesis_file: that file (recorded in the walk's entry).
+        prosthesis_file: the optimum, the job's ``prosthesis.json`` (dimensionless form).
         reference, normal_gains, intact, integrator, dt_s: the job's.
         cycles: gait cycles to walk.
     """
 
     model: str
-    prosthesis: dict
     prosthesis_file: str
     reference: str
     normal_gains: str
@@ -136,7 +133,8 @@ class OptimumWalk:
 def walk_optimum(spec: OptimumWalk) -> tuple[dict, SimulationResult]:
     """Walk a geometry's optimum: its comparison entry (outcome measures) and the walk (a worker's task)."""
     gait_model, side = load_prosthetic_model(spec.model)
-    prosthesis = ProsthesisParameters.from_dict(spec.prosthesis, source=f"prosthesis file {spec.prosthesis_file}")
+    # Read as compare reads it: the file is in the dimensionless form.
+    prosthesis = load_prosthesis_parameters(Path(spec.prosthesis_file))[0]
     gains = Path(spec.normal_gains)
     walk = simulate_prosthesis(gait_model, side, load_reference(spec.reference), prosthesis, spec.cycles,
                                normal_gains=gains, intact=spec.intact, dt_s=spec.dt_s, integrator=spec.integrator)
@@ -188,7 +186,7 @@ class _StudyRun:
             entry = read_json(walk_dir / SUMMARY, "run summary")
         else:
             problem = job.problem
-            spec = OptimumWalk(problem.model, design["prosthesis"], str(opt_dir / "prosthesis.json"),
+            spec = OptimumWalk(problem.model, str(opt_dir / "prosthesis.json"),
                                problem.reference, str(problem.normal_gains_path), problem.intact,
                                problem.integrator, problem.dt_s, plan.cycles)
             [(_, (entry, walk))] = list(self.map.imap_unordered(walk_optimum, [spec]))
@@ -211,7 +209,8 @@ class _StudyRun:
             "optimum": {
                 "best_cost": result["best_cost"],
                 "best_params": result["best_params"],
-                "prosthesis": design["prosthesis"],
+                "best_metrics": result["best_metrics"],  # the job's walk of the optimum, over the job's cycles
+                "prosthesis": design["prosthesis"],  # as its file holds it: dimensionless
                 "n_evaluations": result["n_evaluations"],
                 "compute_time_s": result["compute_time_s"],
             },
