@@ -1,8 +1,11 @@
-"""Fixtures shared by the tests: the shipped normal model and the default reference (loaded once)."""
+"""Fixtures shared by the tests: the shipped normal model and the default reference (loaded once), and a
+headless browser's count of the images an HTML page loaded."""
 
 from __future__ import annotations
 
 import re
+import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -41,3 +44,26 @@ def readme_summary_fields() -> list[str]:
     fields = re.findall(r"`(\w+)`", sentence)
     assert len(fields) >= 8, sentence
     return fields
+
+
+@pytest.fixture
+def images_loaded(tmp_path):
+    """A function: (loaded, total) images of an HTML page in headless Chromium, as the page's own load handler
+    counts them (its ``data-images-loaded``); the test is skipped without Chromium."""
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.skip("chromium is not installed (CI installs it: see .ci/run)")
+
+    def count(page: Path) -> tuple[int, int]:
+        dom = subprocess.run(
+            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
+             f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=15000", "--dump-dom", page.as_uri()],
+            capture_output=True, text=True, timeout=120, check=True,
+        ).stdout
+        match = re.search(r'data-images-loaded="(\d+)/(\d+)"', dom)
+        assert match, "the page's load handler did not run"
+        loaded, total = map(int, match.groups())
+        return loaded, total
+
+    return count

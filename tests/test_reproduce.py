@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
-import subprocess
 
 import pytest
 
@@ -44,22 +42,8 @@ def test_the_report_links_its_figures_replay_and_table(study):
     assert "http://" not in page and "https://" not in page  # opens offline
 
 
-def _chromium():
-    return shutil.which("chromium") or shutil.which("chromium-browser")
-
-
-@pytest.mark.skipif(_chromium() is None, reason="chromium is not installed (CI installs it: see .ci/run)")
-def test_the_reports_images_load_in_a_real_browser(study, tmp_path):
-    dom = subprocess.run(
-        [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
-         f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=15000", "--dump-dom",
-         (study / "report.html").as_uri()],
-        capture_output=True, text=True, timeout=120, check=True,
-    ).stdout
-    match = re.search(r'data-images-loaded="(\d+)/(\d+)"', dom)
-    assert match, "the report's load handler did not run"
-    loaded, total = map(int, match.groups())
+def test_the_reports_images_load_in_a_real_browser(study, images_loaded):
+    loaded, total = images_loaded(study / "report.html")
     assert total >= 8 and loaded == total
 
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import re
 import shutil
 import signal
 import subprocess
@@ -232,21 +231,6 @@ def test_a_dask_cluster_and_a_job_alone_reach_the_same_optima(killed_and_resumed
         assert alone[key] == in_study[key], key
 
 
-def _chromium():
-    return shutil.which("chromium") or shutil.which("chromium-browser")
-
-
-@pytest.mark.skipif(_chromium() is None, reason="chromium is not installed (CI installs it: see .ci/run)")
-def test_the_reports_figures_load_in_a_real_browser(killed_and_resumed, tmp_path):
-    out = killed_and_resumed[0]
-    dom = subprocess.run(
-        [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
-         f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=15000", "--dump-dom",
-         (out / "report.html").as_uri()],
-        capture_output=True, text=True, timeout=120, check=True,
-    ).stdout
-    match = re.search(r'data-images-loaded="(\d+)/(\d+)"', dom)
-    assert match, "the report's load handler did not run"
-    loaded, total = map(int, match.groups())
+def test_the_reports_figures_load_in_a_real_browser(killed_and_resumed, images_loaded):
+    loaded, total = images_loaded(killed_and_resumed[0] / "report.html")
     assert total == 4 and loaded == total
