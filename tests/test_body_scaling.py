@@ -30,8 +30,10 @@ from amputee_gait.model.gait_model import URDF_DIR, load_model
 from amputee_gait.model.normal_urdf import build_normal_robot, write_urdf
 from amputee_gait.model.prosthesis_geometry import ProsthesisGeometry
 from amputee_gait.model.prosthetic_model import load_prosthetic_model
+from amputee_gait.walking.prosthesis_walk import DEFAULT_INTEGRATOR as PROSTHESIS_INTEGRATOR
 from amputee_gait.walking.prosthesis_walk import (
     SHIPPED_PROSTHESES,
+    default_step_s,
     load_prosthesis_parameters,
     shipped_prosthesis,
     simulate_prosthesis,
@@ -279,10 +281,10 @@ def test_the_prosthesis_geometry_is_fitted_to_the_base_models_body(tmp_path):
 def test_a_shipped_design_acts_alike_on_a_similar_amputee(tmp_path, ref, knee):
     """The prosthesis' coefficients (the knee's own units, its settings, the ankle, the stance switch in BW) and
     its geometry scale with the body: a 50 kg, 1.50 m amputee walks the shipped design as the 75 kg, 1.80 m
-    one does, at the same dimensionless RK4 step. (At the same step in seconds they do not: the prosthesis
-    walks are sensitive to the step: over 10 cycles the default subject's hydraulic walk at 4.74e-4 s misses
-    normal by 22 deg, at 5e-4 s by 4.5 deg.) The self-balanced designs agree within the 0.1 deg bound, rounding
-    amplified by the walk; an unscaled parameter moves them by degrees."""
+    one does, at the same dimensionless step of the default integrator. (At the same step in seconds they need
+    not: the prosthesis walks are sensitive to the step: over 10 cycles an earlier hydraulic design's walk with
+    RK4 at 4.74e-4 s missed normal by 22 deg, at 5e-4 s by 4.5 deg.) The self-balanced designs agree within the
+    0.1 deg bound, rounding amplified by the walk; an unscaled parameter moves them by degrees."""
     base = _model(tmp_path, 50.0, 1.50)
     model = tmp_path / "tf.urdf"
     assert main(["model", "prosthesis", "--base", str(base.path), "--out", str(model)]) == 0
@@ -290,8 +292,9 @@ def test_a_shipped_design_acts_alike_on_a_similar_amputee(tmp_path, ref, knee):
     big, big_side = load_prosthetic_model("transfemoral")
     design = shipped_prosthesis(knee)[0]
     time_ratio = math.sqrt(small.body.leg_length_m / big.body.leg_length_m)
-    a = simulate_prosthesis(big, big_side, ref, design, 4, dt_s=5e-4)
-    b = simulate_prosthesis(small, side, ref, design, 4, dt_s=5e-4 * time_ratio)
+    dt_s = default_step_s(PROSTHESIS_INTEGRATOR)
+    a = simulate_prosthesis(big, big_side, ref, design, 4, dt_s=dt_s)
+    b = simulate_prosthesis(small, side, ref, design, 4, dt_s=dt_s * time_ratio)
     assert a.result.status == b.result.status == "completed"
     assert b.knee_mean_abs_diff_deg == pytest.approx(a.knee_mean_abs_diff_deg, abs=0.1)
     assert b.ankle_mean_abs_diff_deg == pytest.approx(a.ankle_mean_abs_diff_deg, abs=0.1)

@@ -108,3 +108,25 @@ def test_both_integrators_are_listed_in_the_help(command, capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert "--integrator {linearly_implicit,rk4}" in text
     assert "largest step 0.002 s" in text and "largest step 0.0005 s" in text
+
+
+ENTRY_POINT_PROBE = """
+import os, sys
+from amputee_gait.entry_point import main
+assert "numpy" not in sys.modules, "importing the entry point must not load NumPy"
+code = main(["model", "--help"])
+import numpy
+print(code, os.environ["OPENBLAS_NUM_THREADS"])
+"""
+
+
+@pytest.mark.parametrize(("environment", "threads"), [({}, "1"), ({"OPENBLAS_NUM_THREADS": "2"}, "2")])
+def test_the_command_sets_one_blas_thread_before_numpy_unless_the_user_chose(environment, threads):
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"} | environment
+    out = subprocess.run([sys.executable, "-c", ENTRY_POINT_PROBE], env=env, capture_output=True, text=True,
+                         check=True).stdout
+    assert out.split()[-2:] == ["0", threads]

@@ -2,9 +2,12 @@
 
 * The accuracy criterion of its default step (2e-3 s): over the whole 10-cycle normal
   walk its leg joint angles stay within 0.25 deg of RK4 at 1.25e-4 s, with the same
-  outcome and the same number of strides. On the prosthesis walks it meets the
-  criterion at no tested step (a strict xfail, the measured figures in its reason),
-  so they default to RK4, whose 5e-4 s step meets it there.
+  outcome and the same number of strides.
+* The prosthesis walks' default, the same step at 1e-3 s: no integrator at a step
+  a search can afford meets that sample-by-sample criterion on them (strict xfails,
+  the measured figures in their reasons; RK4 at 5e-4 s neither), but each shipped
+  design's figures, the knee's and ankle's mean difference from normal, are those
+  of RK4 at 1.25e-4 s.
 * Convergence under step halving: first order for the linearly implicit step on the
   walk and in free flight, fourth order for RK4 in free flight (measured orders asserted).
 * Bad input: a step beyond an integrator's largest tested step is refused naming it;
@@ -31,8 +34,14 @@ from amputee_gait.gait.metrics import compute_metrics
 from amputee_gait.gait.reference import load_reference
 from amputee_gait.model.gait_model import load_model
 from amputee_gait.model.prosthetic_model import load_prosthetic_model
+from amputee_gait.optimisation.prosthesis import ProsthesisDesignProblem
 from amputee_gait.walking.prosthesis_walk import DEFAULT_INTEGRATOR as PROSTHESIS_INTEGRATOR
-from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES, shipped_prosthesis, simulate_prosthesis
+from amputee_gait.walking.prosthesis_walk import (
+    SHIPPED_PROSTHESES,
+    default_step_s,
+    shipped_prosthesis,
+    simulate_prosthesis,
+)
 from amputee_gait.walking.walk import simulate_walk, walk_options
 
 REFERENCE_DT = 1.25e-4
@@ -115,8 +124,10 @@ def test_linearly_implicit_walk_converges_to_rk4_at_first_order():
     assert all(0.7 < p < 1.5 for p in orders), (errors, orders)
 
 
-def test_prosthesis_walks_default_to_rk4():
-    assert PROSTHESIS_INTEGRATOR == RK4
+def test_prosthesis_walks_default_to_the_linearly_implicit_step_at_1_ms():
+    assert PROSTHESIS_INTEGRATOR == LINEARLY_IMPLICIT
+    assert default_step_s(LINEARLY_IMPLICIT) == ProsthesisDesignProblem.dt_s == 1e-3
+    assert default_step_s(RK4) == LARGEST_TESTED_STEP_S[RK4]
 
 
 @pytest.mark.parametrize("kind", [
@@ -132,7 +143,7 @@ def test_prosthesis_walks_default_to_rk4():
 ])
 def test_prosthesis_walk_at_its_default_step_is_within_a_quarter_degree_of_rk4_converged(kind):
     reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)
-    default = _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, SimulationOptions(integrator=PROSTHESIS_INTEGRATOR).dt_s)
+    default = _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR))
     _same_walk(reference, default)
     assert _max_leg_difference_deg(reference[0], default[0]) < 0.25
 
@@ -140,7 +151,7 @@ def test_prosthesis_walk_at_its_default_step_is_within_a_quarter_degree_of_rk4_c
 @pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
 def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_converged(kind):
     reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)
-    default = _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, SimulationOptions(integrator=PROSTHESIS_INTEGRATOR).dt_s)
+    default = _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR))
     (ra, ma), (rb, mb) = reference, default
     assert ra.status == rb.status, (ra.reason, rb.reason)
     if ra.status == "completed":  # measured over these 10 cycles: the MPK's knee 0.59 deg apart, the rest less

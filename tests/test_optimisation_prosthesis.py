@@ -137,3 +137,35 @@ def test_the_variability_term_adds_its_weight_times_the_largest_joint_variabilit
     assert variability and max(variability) > 0.0  # 4 cycles: 2 analysed strides per side to compare
     assert a.metrics["variability_penalty_deg"] == 0.0
     assert b.cost - a.cost == pytest.approx(2.5 * max(variability), rel=1e-12)
+
+
+def test_the_robustness_term_charges_each_pushed_walk_that_falls_by_the_strides_it_missed(tmp_path):
+    """Off by default; on, a design that walks is pushed both ways, each fall costing its share of 20 deg."""
+    four = TINY_JOB.replace("cycles = 2", "cycles = 4")
+    plain = load_job(_job(tmp_path, four)).problem
+    pushed = load_job(_job(tmp_path, four.replace(
+        "[simulation]", "[cost]\nrobustness_push_n_s = 100.0\n[simulation]"), "pushed.toml")).problem
+    x = [(p.low + p.high) / 2 for p in plain.free]
+    a, b = plain.evaluate(x), pushed.evaluate(x)
+    assert a.metrics["fall_penalty_deg"] == 0.0 and "robustness_penalty_deg" not in a.metrics
+    after = [b.metrics[f"strides_after_{d}_push"] for d in ("forward", "backward")]
+    assert all(n < 5 for n in after), after  # 100 N*s, the push study's largest, fells this amputee both ways
+    expected = sum(20.0 * max(1.0 - n / 5, 1 / 5) for n in after)
+    assert b.metrics["robustness_penalty_deg"] == pytest.approx(expected, rel=1e-12)
+    assert b.cost - a.cost == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_design_that_falls_unpushed_is_not_pushed(tmp_path):
+    job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace(
+        "[simulation]", "[cost]\nrobustness_push_n_s = 10.0\n[simulation]").replace(
+        "ankle_stiffness_stance_nm_per_rad = { low = 500.0, high = 700.0 }",
+        "ankle_stiffness_stance_nm_per_rad = { low = 1.0, high = 2.0 }")  # a limp ankle: the amputee falls
+    problem = load_job(_job(tmp_path, job)).problem
+    evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
+    assert evaluation.metrics["fall_penalty_deg"] > 0.0 and "robustness_penalty_deg" not in evaluation.metrics
+
+
+def test_a_negative_push_is_refused_naming_the_field(tmp_path):
+    path = _job(tmp_path, TINY_JOB.replace("[simulation]", "[cost]\nrobustness_push_n_s = -1.0\n[simulation]"))
+    with pytest.raises(ConfigError, match=r"robustness_push_n_s"):
+        load_job(path)

@@ -16,10 +16,12 @@ Job sections::
     ankle_weight = 1.0            # mean |prosthetic ankle - normal|, deg
     fall_penalty_deg = 100.0
     variability_weight = 0.0      # x the largest stride-to-stride variability of a leg joint, deg per deg
+    robustness_push_n_s = 0.0     # > 0: a design that walks is also pushed forward and backward (N*s)
+    robustness_penalty_deg = 20.0 # per pushed walk that falls, x the fraction of the 5 strides after it missed
     [simulation]
     cycles = 6
-    integrator = "rk4"                 # default (prosthesis_walk.DEFAULT_INTEGRATOR); see integration_settings.py
-    dt_s = 5e-4                        # default: the integrator's largest tested step
+    integrator = "linearly_implicit"   # default (prosthesis_walk.DEFAULT_INTEGRATOR); see integration_settings.py
+    dt_s = 1e-3                        # default: prosthesis_walk.default_step_s(integrator)
 
 The cost is the paper's metric: the mean absolute difference of the prosthetic
 knee flexion and ankle angle from the normal reference over the gait cycle (the
@@ -45,21 +47,32 @@ from ..control.knees.registry import mechanisms
 from ..control.parameter_declarations import PROSTHESIS_FIELDS
 from ..control.pd_tracking import PDTrackingParameters
 from ..control.prosthesis import ProsthesisParameters
-from ..dynamics.integrators import LARGEST_TESTED_STEP_S
 from ..errors import AmputeeGaitError, ConfigError
 from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
 from ..gait.reference import GaitReference, load_reference
 from ..gait.walk_summary import walk_summary
+from ..model.anthropometry import REFERENCE_BODY
 from ..model.gait_model import GaitModel, shipped_models
 from ..model.prosthetic_model import load_prosthetic_model
 from ..parameter_fields import Field, by_name
-from ..walking.prosthesis_walk import DEFAULT_INTEGRATOR, save_prosthesis_parameters, simulate_prosthesis
+from ..walking.prosthesis_walk import (
+    DEFAULT_INTEGRATOR,
+    amputee_controller,
+    default_step_s,
+    prosthetic_start,
+    save_prosthesis_parameters,
+    simulate_prosthesis,
+)
+from ..walking.push import DIRECTIONS, PushTestSettings, pushed_walk
 from ..walking.walk import played_cycle_s
 from .integration_settings import parse_integration
 from .job_inputs import model_file, reference_file
 from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
 from .toml_tables import Table
 from .walk_cost import fall_penalty
+
+# The pushes of the robustness term: the push test's (4 cycles, then 0.1 s from 30 % of the cycle, then 5 strides).
+ROBUSTNESS_PUSH = PushTestSettings()
 
 FIELDS = by_name(PROSTHESIS_FIELDS)
 NUMERIC_FIELDS = tuple(name for name, f in FIELDS.items() if f.kind == "number")
@@ -117,12 +130,19 @@ class ProsthesisCostWeights:
             (:attr:`~amputee_gait.gait.metrics.GaitMetrics.stride_variability_deg`), deg per
             deg. A walk that has not settled on a limit cycle changes its figures when the
             integration step does; this makes the search prefer designs that have settled.
+        robustness_push_n_s: a design that walks the planned cycles is walked twice more,
+            pushed forward and backward by this impulse (N*s, the reference subject's) as
+            ``amputee-gait push`` pushes (:data:`ROBUSTNESS_PUSH`); 0 turns this off.
+        robustness_penalty_deg: the cost of each pushed walk that falls, deg, times the
+            fraction of the strides after the push it did not make.
     """
 
     knee_weight: float = 1.0
     ankle_weight: float = 1.0
     fall_penalty_deg: float = 100.0
     variability_weight: float = 0.0
+    robustness_push_n_s: float = 0.0
+    robustness_penalty_deg: float = 20.0
 
 
 @dataclass(frozen=True)
@@ -138,7 +158,7 @@ class ProsthesisDesignProblem:
     free: tuple[FreeParameter, ...]
     weights: ProsthesisCostWeights
     cycles: int = 6
-    dt_s: float = LARGEST_TESTED_STEP_S[DEFAULT_INTEGRATOR]
+    dt_s: float = default_step_s(DEFAULT_INTEGRATOR)
     integrator: str = DEFAULT_INTEGRATOR
 
     @property
@@ -169,15 +189,38 @@ class ProsthesisDesignProblem:
         penalty = fall_penalty(walk.result, walk.metrics, self.cycles, cycle_s, self.weights.fall_penalty_deg)
         variability = [v for v in walk.metrics.stride_variability_deg.values() if math.isfinite(v)]
         unsettled = self.weights.variability_weight * max(variability, default=0.0)
+        robustness = self._robustness_penalty(gait_model, side, reference, prosthesis, cycle_s) if penalty == 0 else {}
         metrics = {
             "difference_deg": difference,
             "fall_penalty_deg": penalty,
             "variability_penalty_deg": unsettled,
+            **robustness,
             "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
             "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
             **walk_summary(walk.result, walk.metrics),
         }
-        return Evaluation(cost=float(difference + penalty + unsettled), metrics=metrics)
+        cost = difference + penalty + unsettled + robustness.get("robustness_penalty_deg", 0.0)
+        return Evaluation(cost=float(cost), metrics=metrics)
+
+    def _robustness_penalty(self, gait_model, side, reference, prosthesis, cycle_s) -> dict:
+        """The pushed walks' cost term and what they reached (``{}`` when the term is off)."""
+        impulse = self.weights.robustness_push_n_s * gait_model.body.ratio("N*s", REFERENCE_BODY)
+        if impulse == 0.0:
+            return {}
+        normal = _normal_gains(str(self.normal_gains_path))
+        penalty, strides = 0.0, {}
+        for direction, sign in DIRECTIONS.items():
+            outcome, _ = pushed_walk(
+                gait_model, reference,
+                lambda: amputee_controller(gait_model, side, reference, prosthesis, self.normal_gains_path,
+                                           self.intact, self.integrator),
+                normal.hat_pitch_target_rad, cycle_s, sign * impulse, ROBUSTNESS_PUSH, self.integrator,
+                prosthetic_start(prosthesis, side), self.dt_s)
+            strides[f"strides_after_{direction}_push"] = outcome.strides_after_push
+            if not outcome.survived:
+                missed = 1.0 - min(outcome.strides_after_push, ROBUSTNESS_PUSH.strides_after) / ROBUSTNESS_PUSH.strides_after
+                penalty += self.weights.robustness_penalty_deg * max(missed, 1.0 / ROBUSTNESS_PUSH.strides_after)
+        return {"robustness_penalty_deg": penalty, **strides}
 
     def to_dict(self) -> dict:
         return {
@@ -187,7 +230,9 @@ class ProsthesisDesignProblem:
             "parameters": {"free": free_to_dict(self.free)},
             "cost": {"knee_weight": self.weights.knee_weight, "ankle_weight": self.weights.ankle_weight,
                      "fall_penalty_deg": self.weights.fall_penalty_deg,
-                     "variability_weight": self.weights.variability_weight},
+                     "variability_weight": self.weights.variability_weight,
+                     "robustness_push_n_s": self.weights.robustness_push_n_s,
+                     "robustness_penalty_deg": self.weights.robustness_penalty_deg},
             "simulation": {"cycles": self.cycles, "integrator": self.integrator, "dt_s": self.dt_s},
         }
 
@@ -263,13 +308,15 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         ankle_weight=cost.number("ankle_weight", d.ankle_weight, minimum=0.0),
         fall_penalty_deg=cost.number("fall_penalty_deg", d.fall_penalty_deg, positive=True),
         variability_weight=cost.number("variability_weight", d.variability_weight, minimum=0.0),
+        robustness_push_n_s=cost.number("robustness_push_n_s", d.robustness_push_n_s, minimum=0.0),
+        robustness_penalty_deg=cost.number("robustness_penalty_deg", d.robustness_penalty_deg, minimum=0.0),
     )
     cost.finish()
     if weights.knee_weight == weights.ankle_weight == 0.0:
         raise ConfigError(f"{root.source}: cost: knee_weight and ankle_weight are both 0")
     simulation = root.table("simulation")
     cycles = simulation.integer("cycles", ProsthesisDesignProblem.cycles, minimum=2)
-    integrator, dt_s = parse_integration(simulation, DEFAULT_INTEGRATOR)
+    integrator, dt_s = parse_integration(simulation, DEFAULT_INTEGRATOR, default_step_s)
     simulation.finish()
     return ProsthesisDesignProblem(model, reference, normal_gains, intact, tuple(fixed.items()), free, weights,
                                    cycles, dt_s, integrator)

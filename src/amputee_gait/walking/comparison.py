@@ -65,9 +65,9 @@ def run_comparison(
         intact: how the intact joints are driven (``pd`` or ``replay``).
         normal_gains: the normal walk's gains file, also driving the amputees'
             intact joints (default: the shipped gains).
-        integrator: the integrator of every walk, at its largest tested step (default: the linearly
-            implicit step for the normal walk, RK4 for the prosthesis walks: see
-            :data:`~amputee_gait.prosthesis_walk.DEFAULT_INTEGRATOR`).
+        integrator: the integrator of every walk (default: the linearly implicit step), the normal
+            walk at its largest tested step, the prosthesis walks at
+            :func:`~amputee_gait.walking.prosthesis_walk.default_step_s`.
         reference: the normal gait every walk tracks and every prosthesis is compared with: a shipped name
             or a file (:func:`~amputee_gait.gait.reference.load_reference`); ``reference_map`` maps a
             file's columns to our joints.

@@ -23,7 +23,7 @@ from ..control.parameter_declarations import PROSTHESIS_FIELDS
 from ..control.pd_tracking import PDTrackingParameters
 from ..control.prosthesis import ProsthesisParameters
 from ..conventions import LEG_JOINTS, SIDES
-from ..dynamics.integrators import LINEARLY_IMPLICIT, RK4
+from ..dynamics.integrators import LARGEST_TESTED_STEP_S, LINEARLY_IMPLICIT, RK4
 from ..dynamics.simulation import SimulationResult
 from ..errors import ConfigError
 from ..gait.metrics import GaitMetrics, compute_metrics, stride_normalised
@@ -41,10 +41,17 @@ SHIPPED_PROSTHESES = {
 PAPER_ANKLE_MEAN_ABS_DIFF_DEG = 11.0  # the paper gives one ankle figure for all three knees
 # The replayed torques come from this many cycles of the normal walk.
 PROFILE_CYCLES = 6
-# The amputee walk's integrator unless one is asked for: the linearly implicit step meets
-# its accuracy criterion (0.25 deg from converged RK4) on the normal walk but at no tested
-# step on the prosthesis walks (tests/test_integrator_accuracy.py: 1-19 deg at 5e-4..2e-3 s).
-DEFAULT_INTEGRATOR = RK4
+# The amputee walk's integration unless one is asked for: the linearly implicit step at
+# 1e-3 s, half its largest tested step. RK4 at 5e-4 s costs 3.5 times as much a walk and is
+# not the converged walk either (tests/test_integrator_accuracy.py); at 2e-3 s the shipped
+# hydraulic design falls in its third cycle.
+DEFAULT_INTEGRATOR = LINEARLY_IMPLICIT
+_DEFAULT_STEP_S = {LINEARLY_IMPLICIT: 1e-3, RK4: LARGEST_TESTED_STEP_S[RK4]}
+
+
+def default_step_s(integrator: str) -> float:
+    """The amputee walk's step with ``integrator`` unless one is asked for, s."""
+    return _DEFAULT_STEP_S[integrator]
 
 
 @dataclass
@@ -114,6 +121,29 @@ def simulate_prosthesis(
     integrator: str = DEFAULT_INTEGRATOR,
 ) -> ProsthesisWalk:
     """Simulate ``cycles`` gait cycles of the amputee walk and measure it."""
+    normal = load_gains(Path(normal_gains) if normal_gains is not None else DEFAULT_GAINS)
+    controller = amputee_controller(gait_model, side, reference, prosthesis, normal_gains, intact, integrator)
+    options = walk_options(cycles, played_cycle_s(gait_model, reference, normal),
+                           default_step_s(integrator) if dt_s is None else dt_s, integrator)
+    result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
+                                      progress=progress, joints_at_rest=prosthetic_start(prosthesis, side))
+    metrics = compute_metrics(result, reference.for_body(gait_model.body), gait_model.total_mass_kg)
+    return ProsthesisWalk(result, metrics, side)
+
+
+def amputee_controller(
+    gait_model: GaitModel,
+    side: str,
+    reference: GaitReference,
+    prosthesis: ProsthesisParameters,
+    normal_gains: Path | None = None,
+    intact: str = "pd",
+    integrator: str = DEFAULT_INTEGRATOR,
+) -> AmputeeController:
+    """The amputee walk's controller: the normal gains (default: shipped) on the intact joints, the prosthesis.
+
+    ``intact="replay"`` replays the normal walk's torques (walked with ``integrator``), scaled to this body.
+    """
     gains_path = Path(normal_gains) if normal_gains is not None else DEFAULT_GAINS
     normal: PDTrackingParameters = load_gains(gains_path)
     profile = None
@@ -123,13 +153,8 @@ def simulate_prosthesis(
         torque, time = (gait_model.body.ratio(unit, REFERENCE_BODY) for unit in ("N*m", "s"))
         profile = replace(profile, torques_nm={j: t * torque for j, t in profile.torques_nm.items()},
                           stride_s=profile.stride_s * time)
-    controller = AmputeeController(gait_model, reference, normal, prosthesis, side=side, intact=intact,
-                                   torque_profile=profile)
-    options = walk_options(cycles, played_cycle_s(gait_model, reference, normal), dt_s, integrator)
-    result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
-                                      progress=progress, joints_at_rest=prosthetic_start(prosthesis, side))
-    metrics = compute_metrics(result, reference.for_body(gait_model.body), gait_model.total_mass_kg)
-    return ProsthesisWalk(result, metrics, side)
+    return AmputeeController(gait_model, reference, normal, prosthesis, side=side, intact=intact,
+                             torque_profile=profile)
 
 
 def prosthetic_start(prosthesis: ProsthesisParameters, side: str) -> dict[str, float]:

@@ -144,16 +144,18 @@ def pushed_walk(
     settings: PushTestSettings,
     integrator: str = LINEARLY_IMPLICIT,
     joints_at_rest: dict[str, float] | None = None,
+    dt_s: float | None = None,
 ) -> tuple[PushOutcome, SimulationResult]:
     """Walk, push once with ``impulse_n_s`` (N*s, + forward), walk on; judge survival.
 
-    ``joints_at_rest``: as for :func:`~.walk.initial_state` (a prosthetic knee's start).
+    ``joints_at_rest``: as for :func:`~.walk.initial_state` (a prosthetic knee's start);
+    ``dt_s=None`` is the integrator's largest tested step.
     """
     settle_s = (settings.settle_cycles - 0.5) * cycle_s
     controller = PushedController(make_controller(), gait_model, impulse_n_s / settings.duration_s,
                                   settings.duration_s, settle_s, settings.mid_stance_fraction * cycle_s)
     cycles = settings.settle_cycles + settings.strides_after + 1
-    options = SimulationOptions(integrator=integrator, duration_s=(cycles + 1) * cycle_s * TIME_PER_CYCLE_MARGIN,
+    options = SimulationOptions(integrator=integrator, dt_s=dt_s, duration_s=(cycles + 1) * cycle_s * TIME_PER_CYCLE_MARGIN,
                                 stop_after_strides=cycles, min_stride_s=MIN_STRIDE_FRACTION * cycle_s)
     result = simulate_with_controller(gait_model, reference, controller, hat_pitch_rad, options,
                                       joints_at_rest=joints_at_rest)
@@ -199,13 +201,14 @@ def push_test(
     settings: PushTestSettings,
     integrator: str = LINEARLY_IMPLICIT,
     joints_at_rest: dict[str, float] | None = None,
+    dt_s: float | None = None,
 ) -> dict:
     """Both directions' largest survived push for one walk, as a JSON-ready dict."""
     settings.check_fits(cycle_s)
 
     def walk(impulse: float) -> PushOutcome:
         return pushed_walk(gait_model, reference, make_controller, hat_pitch_rad, cycle_s, impulse, settings,
-                           integrator, joints_at_rest)[0]
+                           integrator, joints_at_rest, dt_s)[0]
 
     entry: dict = {"note": PUSH_NOTE}
     for name, sign in DIRECTIONS.items():

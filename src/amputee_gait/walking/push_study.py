@@ -14,7 +14,7 @@ from ..io import write_json
 from ..model.gait_model import load_model
 from ..model.prosthetic_model import load_prosthetic_model
 from .prosthesis_walk import DEFAULT_INTEGRATOR as PROSTHESIS_INTEGRATOR
-from .prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters, prosthetic_start
+from .prosthesis_walk import SHIPPED_PROSTHESES, default_step_s, load_prosthesis_parameters, prosthetic_start
 from .push import PUSH_NOTE, PushTestSettings, push_test
 from .runs import format_number, progress_bar
 from .walk import played_cycle_s
@@ -57,7 +57,8 @@ def run_push_study(
                 "prosthesis_file": str(path),
                 "hat_mode": normal.hat_mode,
                 **push_test(prosthetic_model, reference, make, normal.hat_pitch_target_rad, cycle_s, settings,
-                            PROSTHESIS_INTEGRATOR, prosthetic_start(prosthesis, side)),
+                            PROSTHESIS_INTEGRATOR, prosthetic_start(prosthesis, side),
+                            default_step_s(PROSTHESIS_INTEGRATOR)),
             }
             tick(2 + i)
     document = {
