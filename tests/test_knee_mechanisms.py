@@ -122,7 +122,9 @@ def test_the_controller_kernel_adds_the_mechanism_the_stop_and_the_ankle(knee, p
     plus, minus = np.zeros_like(out), np.zeros_like(out)
     controller.add_torques(q, v_plus, plus)
     controller.add_torques(q, v_minus, minus)
-    assert controller.knee_damping(q, v) == pytest.approx((plus[knee_q] - minus[knee_q]) / (2 * h), rel=1e-5)
+    damping = np.zeros((gm.model.nv, gm.model.nv))
+    controller.add_damping(q, v, damping)
+    assert -damping[knee_q, knee_q] == pytest.approx((plus[knee_q] - minus[knee_q]) / (2 * h), rel=1e-5)
 
 
 @pytest.mark.parametrize("knee", ["hydraulic", "elastic", "friction"])

@@ -165,7 +165,28 @@ def test_a_design_that_falls_unpushed_is_not_pushed(tmp_path):
     assert evaluation.metrics["fall_penalty_deg"] > 0.0 and "robustness_penalty_deg" not in evaluation.metrics
 
 
-def test_a_negative_push_is_refused_naming_the_field(tmp_path):
-    path = _job(tmp_path, TINY_JOB.replace("[simulation]", "[cost]\nrobustness_push_n_s = -1.0\n[simulation]"))
-    with pytest.raises(ConfigError, match=r"robustness_push_n_s"):
+@pytest.mark.parametrize("setting", ["robustness_push_n_s = -1.0", "robustness_step_fraction = 0.0",
+                                     "robustness_step_fraction = 1.5"])
+def test_a_push_outside_its_range_is_refused_naming_the_field(tmp_path, setting):
+    path = _job(tmp_path, TINY_JOB.replace("[simulation]", f"[cost]\n{setting}\n[simulation]"))
+    with pytest.raises(ConfigError, match=setting.split()[0]):
         load_job(path)
+
+
+def test_the_pushed_walks_are_walked_at_the_fraction_of_the_jobs_step(tmp_path, monkeypatch):
+    from amputee_gait.optimisation import prosthesis as design
+    from amputee_gait.walking.push import PushOutcome
+
+    job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace(
+        "[simulation]", "[cost]\nrobustness_push_n_s = 10.0\nrobustness_step_fraction = 0.5\n[simulation]\ndt_s = 8e-4")
+    problem = load_job(_job(tmp_path, job)).problem
+    seen = []
+
+    def pushed(*args):
+        seen.append((args[5], args[-1]))  # impulse, dt_s
+        return PushOutcome(args[5], True, 5, "completed", ""), None
+
+    monkeypatch.setattr(design, "pushed_walk", pushed)
+    evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
+    assert evaluation.metrics["robustness_penalty_deg"] == 0.0
+    assert seen == [(10.0, 4e-4), (-10.0, 4e-4)]

@@ -65,6 +65,7 @@ import pinocchio as pin
 
 from ..conventions import JOINT_KINDS, LEG_JOINTS, SIDES
 from ..dynamics.events import GaitEvent
+from ..dynamics.pinocchio_views import placements_view
 from ..errors import ConfigError
 from ..gait.reference import GaitReference
 from ..model.gait_model import GaitModel
@@ -89,6 +90,42 @@ _P = vector_layout(
     c=len(ACTUATED),  # dampings
     idx=len(ACTUATED),  # q indices (as floats): the six leg joints, then root_pitch
 )
+
+# The update kernel's own vector: what it reads besides the GRF, the COM and the placements.
+_B = vector_layout(
+    "BalanceLayout",
+    stance_hip=1,  # 1.0 when the HAT is held through the stance hips (the load split is needed)
+    velocity_gain=1, position_gain=1, nominal_speed=1,
+    ankle_joint=len(SIDES),  # Pinocchio joint ids of the right, left ankles (as floats)
+    loaded=len(SIDES),  # 1.0 while the right, left foot is in stance (set at the gait events)
+)
+
+
+@numba.njit(cache=True)
+def _update_load_and_balance(grf, com, com_velocity, placements, b, p):
+    """The stance-hip load split and the swing hip's foot-placement offsets (SIMBICON), into ``p``.
+
+    ``placements`` (njoints, 12) are the joints' world placements of the same
+    kinematics as ``com``; column 9 is x.
+    """
+    if b[_B.stance_hip] != 0.0:
+        fz_right, fz_left = grf[0, 1], grf[1, 1]
+        total = fz_right + fz_left
+        p[_P.load] = fz_right / total if total > 1.0 else 0.0
+        p[_P.load + 1] = fz_left / total if total > 1.0 else 0.0
+    gain, position_gain = b[_B.velocity_gain], b[_B.position_gain]
+    if gain == 0.0 and position_gain == 0.0:
+        return
+    offset = gain * (com_velocity[0] - b[_B.nominal_speed])
+    for s in range(_N_SIDES):
+        stance = 1 - s  # the other foot; with both (or neither) loaded no leg swings
+        if b[_B.loaded + s] != 0.0 or b[_B.loaded + stance] == 0.0:
+            p[_P.balance + s] = 0.0
+            continue
+        p[_P.balance + s] = offset
+        if position_gain != 0.0:
+            ankle_x = placements[int(b[_B.ankle_joint + stance]), 9]
+            p[_P.balance + s] += position_gain * (com[0] - ankle_x)
 
 
 @dataclass(frozen=True)
@@ -278,8 +315,14 @@ class PDTrackingController:
         self._p[_P.hat_target] = parameters.hat_pitch_target_rad
         self._p[_P.mode] = HAT_MODES.index(parameters.hat_mode)
         self._p[_P.extra : _P.balance] = parameters.swing_extra_rad
-        self._loaded = {side: False for side in SIDES}
-        self._ankle_ids = [gait_model.model.getJointId(f"{side}_ankle") for side in SIDES]
+        self._placements = placements_view(self._data)
+        self._b = np.zeros(_B.size)
+        self._b[_B.stance_hip] = parameters.hat_mode == "stance_hip"
+        self._b[_B.velocity_gain] = parameters.balance_velocity_gain_rad_s_per_m
+        self._b[_B.position_gain] = parameters.balance_position_gain_rad_per_m
+        self._b[_B.nominal_speed] = parameters.balance_nominal_speed_m_s
+        self._b[_B.ankle_joint : _B.loaded] = [gait_model.model.getJointId(f"{side}_ankle") for side in SIDES]
+        self._balancing = bool(parameters.balance_velocity_gain_rad_s_per_m or parameters.balance_position_gain_rad_per_m)
 
     def reset(self, phase: float = 0.0) -> None:
         """Start the gait phase at ``phase`` (right leg, cycles) at t = 0."""
@@ -292,35 +335,18 @@ class PDTrackingController:
         return (self._p[_P.phase0] + (t - self._p[_P.t0]) / self._p[_P.cycle]) % 1.0
 
     def update(self, t: float, q: np.ndarray, v: np.ndarray, grf: np.ndarray, events: list[GaitEvent]) -> None:
-        params = self.parameters
         for event in events:  # usually none
+            s = SIDES.index(event.side)
             if event.kind == "heel_strike":
-                self._loaded[event.side] = True
-                if params.phase_reset:
+                self._b[_B.loaded + s] = 1.0
+                if self.parameters.phase_reset:
                     self._p[_P.t0] = t
                     self._p[_P.phase0] = 0.0 if event.side == "right" else 0.5
             else:
-                self._loaded[event.side] = False
-        if params.hat_mode == "stance_hip":
-            fz_right, fz_left = grf[:, 1].tolist()
-            total = fz_right + fz_left
-            self._p[_P.load] = fz_right / total if total > 1.0 else 0.0
-            self._p[_P.load + 1] = fz_left / total if total > 1.0 else 0.0
-        gain = params.balance_velocity_gain_rad_s_per_m
-        position_gain = params.balance_position_gain_rad_per_m
-        if gain or position_gain:
-            pin.centerOfMass(self._model, self._data, q, v)
-            offset = gain * (self._com_velocity[0] - params.balance_nominal_speed_m_s)
-            com_x = self._com[0]  # centerOfMass also placed the joints (data.oMi)
-            for s, side in enumerate(SIDES):
-                stance = 1 - s  # the other foot; with both (or neither) loaded no leg swings
-                if self._loaded[side] or not self._loaded[SIDES[stance]]:
-                    self._p[_P.balance + s] = 0.0
-                    continue
-                self._p[_P.balance + s] = offset
-                if position_gain:
-                    ankle_x = self._data.oMi[self._ankle_ids[stance]].translation[0]
-                    self._p[_P.balance + s] += position_gain * (com_x - ankle_x)
+                self._b[_B.loaded + s] = 0.0
+        if self._balancing:
+            pin.centerOfMass(self._model, self._data, q, v)  # also places the joints (data.oMi)
+        _update_load_and_balance(grf, self._com, self._com_velocity, self._placements, self._b, self._p)
 
     def torques(self, t: float, q: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
         pd_torques(t, q, v, self._coeffs, self._p, out)

@@ -21,7 +21,7 @@ from ..errors import ConfigError
 from ..model.gait_model import GaitModel
 from ..parameter_fields import check_values, parse_table
 from .body_scaling import for_body, prosthesis_unit
-from .knees.geometry import KneeGeometry, extension_stop_damping
+from .knees.geometry import KneeGeometry
 from .knees.leg_kernel import LEG
 from .knees.registry import mechanisms
 from .parameter_declarations import PROSTHESIS_FIELDS
@@ -169,6 +169,7 @@ class ProsthesisController:
         self._p[LEG.geometry : LEG.coefficients] = g
         self._p[LEG.coefficients :] = self.schedule.k
         self._add_torques = self.mechanism.add_torques
+        self._add_damping = self.mechanism.add_damping
         self._set_ankle(stance=False)
 
     def _set_ankle(self, stance: bool) -> None:
@@ -189,17 +190,6 @@ class ProsthesisController:
         # The mechanism's own kernel, chosen once in __init__: no dispatch on the knee type in the hot path.
         self._add_torques(q, v, self._p, out)
 
-    def knee_damping(self, q: np.ndarray, v: np.ndarray) -> float:
-        """d(knee torque)/d(knee rate) of mechanism and stop, N*m*s/rad (<= 0 for dissipative elements)."""
-        theta, theta_dot = q[self._knee], v[self._knee]
-        pp = self.parameters
-        g = self._p[LEG.geometry : LEG.coefficients]
-        return (self.mechanism.damping(theta, theta_dot, g, self.schedule.k)
-                + extension_stop_damping(theta, theta_dot, pp.stop_rad, pp.stop_stiffness_nm_per_rad,
-                                         pp.stop_damping_nm_s_per_rad))
-
     def add_damping(self, q: np.ndarray, v: np.ndarray, damping: np.ndarray) -> None:
         """Add -d tau / d v of the knee (mechanism and stop) and the ankle to ``damping`` (nv, nv), N*m*s/rad."""
-        damping[self._knee, self._knee] -= self.knee_damping(q, v)
-        ankle = int(self._p[LEG.ankle_q])
-        damping[ankle, ankle] += self._p[LEG.ankle_c]
+        self._add_damping(q, v, self._p, damping)

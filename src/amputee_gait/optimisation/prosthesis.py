@@ -18,6 +18,7 @@ Job sections::
     variability_weight = 0.0      # x the largest stride-to-stride variability of a leg joint, deg per deg
     robustness_push_n_s = 0.0     # > 0: a design that walks is also pushed forward and backward (N*s)
     robustness_penalty_deg = 20.0 # per pushed walk that falls, x the fraction of the 5 strides after it missed
+    robustness_step_fraction = 1.0  # the pushed walks' step, as a fraction of [simulation] dt_s
     [simulation]
     cycles = 6
     integrator = "linearly_implicit"   # default (prosthesis_walk.DEFAULT_INTEGRATOR); see integration_settings.py
@@ -135,6 +136,9 @@ class ProsthesisCostWeights:
             ``amputee-gait push`` pushes (:data:`ROBUSTNESS_PUSH`); 0 turns this off.
         robustness_penalty_deg: the cost of each pushed walk that falls, deg, times the
             fraction of the strides after the push it did not make.
+        robustness_step_fraction: the pushed walks are walked at this fraction of the job's
+            step (0 < f <= 1). Below 1 they also reject a design that walks only by the
+            step's error: its pushed walks, which start as its walk does, fall.
     """
 
     knee_weight: float = 1.0
@@ -143,6 +147,7 @@ class ProsthesisCostWeights:
     variability_weight: float = 0.0
     robustness_push_n_s: float = 0.0
     robustness_penalty_deg: float = 20.0
+    robustness_step_fraction: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -215,7 +220,7 @@ class ProsthesisDesignProblem:
                 lambda: amputee_controller(gait_model, side, reference, prosthesis, self.normal_gains_path,
                                            self.intact, self.integrator),
                 normal.hat_pitch_target_rad, cycle_s, sign * impulse, ROBUSTNESS_PUSH, self.integrator,
-                prosthetic_start(prosthesis, side), self.dt_s)
+                prosthetic_start(prosthesis, side), self.dt_s * self.weights.robustness_step_fraction)
             strides[f"strides_after_{direction}_push"] = outcome.strides_after_push
             if not outcome.survived:
                 missed = 1.0 - min(outcome.strides_after_push, ROBUSTNESS_PUSH.strides_after) / ROBUSTNESS_PUSH.strides_after
@@ -232,7 +237,8 @@ class ProsthesisDesignProblem:
                      "fall_penalty_deg": self.weights.fall_penalty_deg,
                      "variability_weight": self.weights.variability_weight,
                      "robustness_push_n_s": self.weights.robustness_push_n_s,
-                     "robustness_penalty_deg": self.weights.robustness_penalty_deg},
+                     "robustness_penalty_deg": self.weights.robustness_penalty_deg,
+                     "robustness_step_fraction": self.weights.robustness_step_fraction},
             "simulation": {"cycles": self.cycles, "integrator": self.integrator, "dt_s": self.dt_s},
         }
 
@@ -310,6 +316,8 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         variability_weight=cost.number("variability_weight", d.variability_weight, minimum=0.0),
         robustness_push_n_s=cost.number("robustness_push_n_s", d.robustness_push_n_s, minimum=0.0),
         robustness_penalty_deg=cost.number("robustness_penalty_deg", d.robustness_penalty_deg, minimum=0.0),
+        robustness_step_fraction=cost.number("robustness_step_fraction", d.robustness_step_fraction, positive=True,
+                                             maximum=1.0),
     )
     cost.finish()
     if weights.knee_weight == weights.ankle_weight == 0.0:

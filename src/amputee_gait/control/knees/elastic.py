@@ -14,7 +14,7 @@ import numpy as np
 
 from ...vector_layout import vector_layout
 from .geometry import spring_length
-from .leg_kernel import LEG, add_stop_and_ankle
+from .leg_kernel import LEG, add_ankle_damping, add_stop_and_ankle, stop_damping
 from .mechanism import KneeMechanism, KneeSchedule
 
 COEFFICIENTS = vector_layout("ElasticCoefficients", stiffness=1, rest_length=1)
@@ -41,6 +41,14 @@ def add_torques(q, v, p, out):
     add_stop_and_ankle(q, v, p, out)
 
 
+@numba.njit(cache=True)
+def add_damping(q, v, p, out):
+    """Add -d tau / d v of this knee (with its stop) and the ankle to the damping matrix ``out`` (nv, nv)."""
+    iq = int(p[LEG.knee_q])
+    out[iq, iq] -= damping(q[iq], v[iq], p[LEG.geometry : LEG.coefficients], p[LEG.coefficients :]) + stop_damping(q, v, p)
+    add_ankle_damping(p, out)
+
+
 def schedule(parameters, g: np.ndarray) -> KneeSchedule:
     """Swing and stance stiffnesses; the spring's free length at ``elastic_rest_knee_rad``."""
     rest, _ = spring_length(parameters.elastic_rest_knee_rad, g)
@@ -57,6 +65,7 @@ MECHANISM = KneeMechanism(
     torque=torque,
     add_torques=add_torques,
     damping=damping,
+    add_damping=add_damping,
     schedule=schedule,
     paper_figure="Fig. 4b",
     paper_knee_mean_abs_diff_deg=11.6,

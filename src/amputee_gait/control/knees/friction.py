@@ -12,7 +12,7 @@ import numba
 import numpy as np
 
 from ...vector_layout import vector_layout
-from .leg_kernel import LEG, add_stop_and_ankle
+from .leg_kernel import LEG, add_ankle_damping, add_stop_and_ankle, stop_damping
 from .mechanism import KneeMechanism, KneeSchedule
 
 COEFFICIENTS = vector_layout("FrictionCoefficients", moment=1, regularisation_rad_s=1)
@@ -40,6 +40,14 @@ def add_torques(q, v, p, out):
     add_stop_and_ankle(q, v, p, out)
 
 
+@numba.njit(cache=True)
+def add_damping(q, v, p, out):
+    """Add -d tau / d v of this knee (with its stop) and the ankle to the damping matrix ``out`` (nv, nv)."""
+    iq = int(p[LEG.knee_q])
+    out[iq, iq] -= damping(q[iq], v[iq], p[LEG.geometry : LEG.coefficients], p[LEG.coefficients :]) + stop_damping(q, v, p)
+    add_ankle_damping(p, out)
+
+
 def schedule(parameters, g: np.ndarray) -> KneeSchedule:
     """Swing and stance friction moments, one regularisation rate."""
     omega = parameters.friction_regularisation_rad_s
@@ -56,6 +64,7 @@ MECHANISM = KneeMechanism(
     torque=torque,
     add_torques=add_torques,
     damping=damping,
+    add_damping=add_damping,
     schedule=schedule,
     paper_figure="Fig. 4d",
     paper_knee_mean_abs_diff_deg=13.2,

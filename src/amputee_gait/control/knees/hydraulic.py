@@ -21,7 +21,7 @@ import numpy as np
 
 from ...vector_layout import vector_layout
 from .geometry import damper_length
-from .leg_kernel import LEG, add_stop_and_ankle
+from .leg_kernel import LEG, add_ankle_damping, add_stop_and_ankle, stop_damping
 from .mechanism import KneeMechanism, KneeSchedule
 
 COEFFICIENTS = vector_layout("HydraulicCoefficients", damping=1, max_force=1)
@@ -55,6 +55,14 @@ def add_torques(q, v, p, out):
     add_stop_and_ankle(q, v, p, out)
 
 
+@numba.njit(cache=True)
+def add_damping(q, v, p, out):
+    """Add -d tau / d v of this knee (with its stop) and the ankle to the damping matrix ``out`` (nv, nv)."""
+    iq = int(p[LEG.knee_q])
+    out[iq, iq] -= damping(q[iq], v[iq], p[LEG.geometry : LEG.coefficients], p[LEG.coefficients :]) + stop_damping(q, v, p)
+    add_ankle_damping(p, out)
+
+
 def schedule(parameters, g: np.ndarray) -> KneeSchedule:
     """Swing and stance damping coefficients, one relief force."""
     rows = [(parameters.knee_swing, parameters.damper_max_force_n), (parameters.knee_stance, parameters.damper_max_force_n)]
@@ -71,6 +79,7 @@ MECHANISM = KneeMechanism(
     torque=torque,
     add_torques=add_torques,
     damping=damping,
+    add_damping=add_damping,
     schedule=schedule,
     paper_figure="Fig. 4c",
     paper_knee_mean_abs_diff_deg=5.9,

@@ -1,7 +1,9 @@
 """The prosthetic leg's kernel vector, and the torques every knee shares (extension stop, ankle).
 
 Each mechanism module defines ``add_torques(q, v, p, out)``, a numba kernel of
-three lines: its own torque on the knee, then :func:`add_stop_and_ankle`. The
+three lines: its own torque on the knee, then :func:`add_stop_and_ankle`; and
+``add_damping(q, v, p, out)``, the same for the linearly implicit step's damping
+matrix (its own derivative plus :func:`stop_damping`, then :func:`add_ankle_damping`). The
 controller calls the chosen mechanism's kernel directly, so the hot path has no
 dispatch on the knee type and stays one call with four arguments (each
 argument of a numba call costs ~80 ns, as much as the arithmetic). ``p`` is laid
@@ -14,7 +16,7 @@ from __future__ import annotations
 import numba
 
 from ...vector_layout import vector_layout
-from .geometry import GEOMETRY, extension_stop_torque
+from .geometry import GEOMETRY, extension_stop_damping, extension_stop_torque
 
 LEG = vector_layout("ProsthesisLayout", knee_q=1, ankle_q=1, stop=1, stop_k=1, stop_c=1, ankle_k=1, ankle_c=1,
                     ankle_rest=1, geometry=GEOMETRY.size, coefficients=1)
@@ -27,3 +29,17 @@ def add_stop_and_ankle(q, v, p, out):
     out[iq] += extension_stop_torque(q[iq], v[iq], p[LEG.stop], p[LEG.stop_k], p[LEG.stop_c])
     ia = int(p[LEG.ankle_q])
     out[ia] += p[LEG.ankle_k] * (p[LEG.ankle_rest] - q[ia]) - p[LEG.ankle_c] * v[ia]
+
+
+@numba.njit(cache=True)
+def stop_damping(q, v, p):
+    """d(extension stop torque)/d(knee rate), N*m*s/rad."""
+    iq = int(p[LEG.knee_q])
+    return extension_stop_damping(q[iq], v[iq], p[LEG.stop], p[LEG.stop_k], p[LEG.stop_c])
+
+
+@numba.njit(cache=True)
+def add_ankle_damping(p, out):
+    """Add the ankle's -d tau / d(ankle rate) to the damping matrix ``out`` (nv, nv)."""
+    ia = int(p[LEG.ankle_q])
+    out[ia, ia] += p[LEG.ankle_c]

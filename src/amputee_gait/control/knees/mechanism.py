@@ -10,9 +10,9 @@ and damping derivative are numba functions of one signature::
 with ``g`` the geometry vector (:data:`.geometry.GEOMETRY`) and ``k`` the
 mechanism's coefficient vector for the current phase, which its
 :class:`KneeSchedule` chooses from the prosthesis' sensors (the prosthetic
-foot's vertical load, the knee's angle and rate). Its kernel
-``add_torques(q, v, p, out)`` adds that torque and the shared stop and ankle
-(:mod:`.leg_kernel`).
+foot's vertical load, the knee's angle and rate). Its kernels
+``add_torques(q, v, p, out)`` and ``add_damping(q, v, p, out)`` add that torque
+and its derivative, with the shared stop and ankle (:mod:`.leg_kernel`).
 """
 
 from __future__ import annotations
@@ -91,7 +91,7 @@ class KneeMechanism:
         coefficient_unit: unit of ``knee_stance`` / ``knee_swing`` for this mechanism.
         frames: the URDF mechanism frames it reads (without the side prefix).
         settings: its own settings, beyond the shared ``ProsthesisParameters`` fields.
-        torque, damping, add_torques: numba functions (see the module docstring).
+        torque, damping, add_torques, add_damping: numba functions (see the module docstring).
         schedule: builds its :class:`KneeSchedule` from (parameters, geometry vector).
         paper_figure: the paper's figure of the mechanism, if it has one.
         paper_knee_mean_abs_diff_deg: the paper's result for it, if it has one.
@@ -106,6 +106,7 @@ class KneeMechanism:
     torque: Callable
     add_torques: Callable
     damping: Callable
+    add_damping: Callable
     schedule: Callable
     paper_figure: str | None = None
     paper_knee_mean_abs_diff_deg: float | None = None
