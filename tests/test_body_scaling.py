@@ -275,8 +275,8 @@ def test_the_prosthesis_geometry_is_fitted_to_the_base_models_body(tmp_path):
     assert small.body == base.body
 
 
-# The elastic knee (N/m) and the MPK (its hydraulic cylinder, N*s^2/m^2): the shipped hydraulic design sits too
-# near a fall to compare (at the matched step one walk falls in its 4 cycles, the other does not).
+# The elastic knee (N/m) and the MPK (its hydraulic cylinder, N*s^2/m^2). Both amputees walk the shipped hydraulic
+# design too, but its figures move more with the rounding (knee 10.66 vs 11.05 deg over these 4 cycles).
 @pytest.mark.parametrize("knee", ["elastic", "mpk"])
 def test_a_shipped_design_acts_alike_on_a_similar_amputee(tmp_path, ref, knee):
     """The prosthesis' coefficients (the knee's own units, its settings, the ankle, the stance switch in BW) and

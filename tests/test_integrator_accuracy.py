@@ -130,17 +130,13 @@ def test_prosthesis_walks_default_to_the_linearly_implicit_step_at_1_ms():
     assert default_step_s(RK4) == LARGEST_TESTED_STEP_S[RK4]
 
 
-@pytest.mark.parametrize("kind", [
-    pytest.param("hydraulic", marks=pytest.mark.xfail(strict=True, reason=(
-        "not met by the self-balanced design: 1.04 deg sample by sample from RK4 at 1.25e-4 s; its knee and "
-        "ankle differences from normal agree to 0.01 deg (12.67/6.00 vs 12.68/6.00)"))),
-    pytest.param("elastic", marks=pytest.mark.xfail(strict=True, reason=(
-        "not met even by RK4 at 5e-4 s: 1.35 deg (knee) from RK4 at 1.25e-4 s on the shipped elastic design, "
-        "0.28 deg at 2.5e-4 s; same outcome and strides, knee difference from normal 3.26 vs 3.54 deg"))),
-    pytest.param("friction", marks=pytest.mark.xfail(strict=True, reason=(
-        "not met even by RK4 at 5e-4 s: 1.65 deg (knee) from RK4 at 1.25e-4 s on the shipped friction design, "
-        "0.03 deg at 2.5e-4 s; same outcome and strides, knee difference from normal 5.37 vs 5.50 deg"))),
-])
+@pytest.mark.xfail(strict=True, reason=(
+    "not met sample by sample by any shipped design, nor by RK4 at 5e-4 s: over 10 cycles the linearly implicit "
+    "walks at 1e-3 s differ from RK4 at 1.25e-4 s by 8.7 (hydraulic), 4.1 (elastic) and 5.7 deg (MPK), RK4 at "
+    "5e-4 s by 14.8, 20.7 and 1.2 deg; the friction design falls in its second cycle with both. The amputee's "
+    "targets restart at each heel strike, so a step's error in a stride's length shifts every later sample in "
+    "time; the designs' figures agree (the next test)"))
+@pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
 def test_prosthesis_walk_at_its_default_step_is_within_a_quarter_degree_of_rk4_converged(kind):
     reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)
     default = _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR))
@@ -148,29 +144,33 @@ def test_prosthesis_walk_at_its_default_step_is_within_a_quarter_degree_of_rk4_c
     assert _max_leg_difference_deg(reference[0], default[0]) < 0.25
 
 
+def _same_figures(reference, walk, tolerance_deg=0.25):
+    """Same outcome and, for a completed walk, the prosthetic knee's and ankle's mean |difference| from normal."""
+    (ra, ma), (rb, mb) = reference, walk
+    assert ra.status == rb.status, (ra.reason, rb.reason)
+    if ra.status == "completed":
+        for joint in ("right_knee", "right_ankle"):
+            assert abs(ma.mean_abs_error_deg[joint] - mb.mean_abs_error_deg[joint]) < tolerance_deg, joint
+
+
 @pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
 def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_converged(kind):
-    reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)
-    default = _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR))
-    (ra, ma), (rb, mb) = reference, default
-    assert ra.status == rb.status, (ra.reason, rb.reason)
-    if ra.status == "completed":  # measured over these 10 cycles: the MPK's knee 0.59 deg apart, the rest less
-        for joint in ("right_knee", "right_ankle"):
-            assert abs(ma.mean_abs_error_deg[joint] - mb.mean_abs_error_deg[joint]) < 0.75, joint
+    # Measured over these 10 cycles: at most 0.10 deg apart (hydraulic knee 11.34 vs 11.44, elastic knee
+    # 8.57 vs 8.67, MPK 8.44 vs 8.47); the friction design falls in its second cycle with both.
+    _same_figures(_prosthesis_walk(kind, RK4, REFERENCE_DT),
+                  _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR)))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "not met, hence RK4 is the prosthesis walks' default: at 2e-3 s the linearly implicit walks of the previously "
-    "shipped designs differed from RK4 at 1.25e-4 s by 19.5 deg (hydraulic: the heel-strike GRF peaked just under "
-    "the 50 N stance threshold, so the stance damping did not switch on), 4.9 deg (elastic: a first-order error "
-    "building up while the passive knee's foot scuffs in swing, corrected by no tracking) and 63 deg (friction: "
-    "7 left strides for RK4's 11); at 5e-4 s still 0.8 and 1.3 deg (hydraulic, elastic)"))
-@pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
-def test_linearly_implicit_prosthesis_walk_is_within_a_quarter_degree_of_rk4(kind):
-    reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)
-    implicit = _prosthesis_walk(kind, LINEARLY_IMPLICIT, DEFAULT_DT)
-    _same_walk(reference, implicit)
-    assert _max_leg_difference_deg(reference[0], implicit[0]) < 0.25
+@pytest.mark.parametrize("kind", [
+    pytest.param(kind, marks=pytest.mark.xfail(strict=True, reason=(
+        "why the prosthesis walks' default step is 1e-3 s: at the linearly implicit step's largest tested step, "
+        "2e-3 s, the shipped hydraulic design walks its 10 cycles with a knee 22.0 deg from normal, against 11.4 "
+        "deg with RK4 at 1.25e-4 s (the elastic and MPK designs' figures are within 0.1 deg)"))) if kind == "hydraulic"
+    else kind
+    for kind in sorted(SHIPPED_PROSTHESES)
+])
+def test_each_shipped_designs_figures_at_the_largest_linearly_implicit_step_are_those_of_rk4_converged(kind):
+    _same_figures(_prosthesis_walk(kind, RK4, REFERENCE_DT), _prosthesis_walk(kind, LINEARLY_IMPLICIT, DEFAULT_DT))
 
 
 # ---------------------------------------------------------------- free flight: the orders of both methods
