@@ -134,3 +134,50 @@ def test_the_shipped_designs_load_with_their_mechanism(knee):
 def test_knee_settings_are_checked_against_the_mechanism():
     with pytest.raises(ConfigError, match="not a setting of the hydraulic knee"):
         ProsthesisParameters(knee="hydraulic", knee_settings={"late_stance_damping": 1.0})
+
+
+def _friction_with_assist(stiffness: float, preload: float, stop_rad: float = 0.0) -> ProsthesisParameters:
+    return ProsthesisParameters(knee="friction", knee_stance=90.0, knee_swing=4.0, stop_rad=stop_rad,
+                                knee_settings={"extension_assist_nm_per_rad": stiffness,
+                                               "extension_assist_preload_nm": preload})
+
+
+def test_the_friction_knee_is_the_papers_eq_5_unless_its_extension_assist_is_set(geometry):
+    mechanism = mechanisms()["friction"]
+    params = ProsthesisParameters(knee="friction", knee_stance=90.0, knee_swing=4.0)
+    assert params.knee_settings == {"extension_assist_nm_per_rad": 0.0, "extension_assist_preload_nm": 0.0}
+    for k, d in zip(mechanism.schedule(params, geometry).table, (4.0, 90.0), strict=True):
+        for theta, rate in ((0.0, 0.3), (0.7, -2.0), (1.2, 0.01), (0.4, 0.0)):
+            assert mechanism.torque(theta, rate, geometry, k) == -d * np.tanh(rate / 0.1)
+
+
+def test_the_extension_assist_is_a_spring_about_the_stop_in_both_phases(geometry):
+    mechanism = mechanisms()["friction"]
+    stiffness, preload, stop = 30.0, 2.0, -0.02
+    table = mechanism.schedule(_friction_with_assist(stiffness, preload, stop), geometry).table
+    for k in table:
+        # at rest (rate 0) only the spring acts: extending above the stop, nothing at or beyond it
+        for theta in (0.1, 0.5, 1.2):
+            assert mechanism.torque(theta, 0.0, geometry, k) == pytest.approx(-(preload + stiffness * (theta - stop)))
+        assert mechanism.torque(stop, 0.0, geometry, k) == 0.0
+        assert mechanism.torque(stop - 0.05, 0.0, geometry, k) == 0.0
+        # it derives from the potential U = T0 x + K x^2 / 2 (x the flexion above the stop): no energy of its own
+        h = 1e-6
+        for theta in (0.05, 0.6, 1.1):
+            def u(t):
+                x = t - stop
+                return preload * x + 0.5 * stiffness * x * x
+            assert mechanism.torque(theta, 0.0, geometry, k) == pytest.approx(-(u(theta + h) - u(theta - h)) / (2 * h))
+        # and it does not depend on the rate: the damping derivative is the friction's alone
+        for theta, rate in ((0.3, 0.05), (0.9, -0.12)):  # on the tanh's slope, where the derivative is large
+            numeric = (mechanism.torque(theta, rate + h, geometry, k) - mechanism.torque(theta, rate - h, geometry, k)) / (2 * h)
+            assert mechanism.damping(theta, rate, geometry, k) == pytest.approx(numeric, rel=1e-5)
+            assert numeric < -10.0
+    assert np.array_equal(table[0][2:], table[1][2:])  # one spring, in stance and swing
+
+
+def test_the_extension_assist_refuses_a_value_outside_its_range():
+    with pytest.raises(ConfigError, match="extension_assist_nm_per_rad"):
+        _friction_with_assist(-1.0, 0.0)
+    with pytest.raises(ConfigError, match="extension_assist_preload_nm"):
+        _friction_with_assist(10.0, 50.0)
