@@ -50,7 +50,7 @@ def evaluations_per_second(
     start = time.perf_counter()
     n, simulated_s = 0, 0.0
     for batch in batches:
-        for evaluation in evaluation_map.imap_unordered(task, batch):
+        for _, evaluation in evaluation_map.imap_unordered(task, batch):
             n += 1
             simulated_s += evaluation.metrics.get("duration_s", 0.0)
     elapsed = time.perf_counter() - start

@@ -3,8 +3,8 @@
     python tools/bench_simulate.py [--runs 5] [--cycles 10]
 
 A benchmark, not a test: it prints and asserts nothing (shared machines are
-noisy). It runs ``amputee-gait simulate --cycles N --out TMP --quiet`` ``--runs``
-times, each in a fresh process as a user would, and prints the median and best
+noisy). It runs the installed ``amputee-gait simulate --cycles N --out TMP --quiet``
+``--runs`` times, each in a fresh process as a user would, and prints the median and best
 wall time and the median CPU time (user + system) of those processes: the CPU
 time moves less than the wall time when other processes share the cores. Then
 one more fresh process times the same work in phases: the imports, numba's first
@@ -80,8 +80,11 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
-        command = [sys.executable, "-m", "amputee_gait.cli", "simulate", "--cycles", str(args.cycles), "--out",
-                   str(out), "--quiet"]
+        # The installed command, as a user runs it (its entry point sets the process up before NumPy loads).
+        executable = Path(sys.executable).parent / "amputee-gait"
+        if not executable.is_file():
+            raise SystemExit(f"{executable} not found: install the package (pip install -e .) in this interpreter")
+        command = [str(executable), "simulate", "--cycles", str(args.cycles), "--out", str(out), "--quiet"]
         timed_run(command)  # numba's cache files exist before the first timed run
         walls, cpus = zip(*(timed_run(command) for _ in range(args.runs)))
         print(f"amputee-gait simulate --cycles {args.cycles} --quiet, {args.runs} fresh processes:")
@@ -89,7 +92,7 @@ def main(argv=None) -> int:
               f"CPU median {statistics.median(cpus):.3f} s")
         print("one more process, in phases:")
         code = f"CYCLES = {args.cycles}\nfrom pathlib import Path\nOUT = Path({str(out)!r})\n{PHASES}"
-        subprocess.run([sys.executable, "-c", code], check=True)
+        subprocess.run([sys.executable, "-c", code], check=True, env=os.environ | {"OPENBLAS_NUM_THREADS": "1"})
     return 0
 
 
