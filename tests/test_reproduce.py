@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 
 import pytest
 
 from amputee_gait.cli import main
+from amputee_gait.errors import ConfigError
+from amputee_gait.io import DATA_DIR
 from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
 
 
@@ -75,6 +78,8 @@ maxfev = 0
 TINY_PROSTHESIS = """\
 kind = "prosthesis"
 seed = 2
+[model]
+normal_gains = "default"     # as the shipped jobs name them: the gains --from-scratch re-makes
 [parameters.free]
 ankle_stiffness_stance_nm_per_rad = { low = 500.0, high = 900.0 }
 [simulation]
@@ -108,3 +113,33 @@ def test_from_scratch_reruns_every_job_and_uses_their_results(tmp_path, monkeypa
         assert (out / "optimisation" / f"prosthesis_{knee}" / "result.json").is_file()
     assert comparison["normal"]["gains"] == str(out / "optimisation" / "normal" / "gains.json")
     assert (out / "report.html").is_file()
+
+
+def test_from_scratch_drives_every_shipped_prosthesis_job_with_the_gains_it_re_makes(tmp_path):
+    """The shipped jobs name the default gains; --from-scratch replaces them with its own normal job's."""
+    from amputee_gait.optimisation.jobs import load_job
+    from amputee_gait.report import JOBS_DIR
+
+    gains = tmp_path / "gains.json"
+    shutil.copyfile(DATA_DIR / "default_gains.json", gains)
+    for knee in SHIPPED_PROSTHESES:
+        path = JOBS_DIR / f"prosthesis_{knee}.toml"
+        assert load_job(path).problem.normal_gains == "default"
+        job = load_job(path, {"prosthesis": {"knee": knee}}, replacing={"model": {"normal_gains": str(gains)}})
+        assert job.problem.normal_gains == str(gains.resolve())
+
+
+def test_from_scratch_refuses_a_prosthesis_job_on_other_gains(tmp_path, monkeypatch):
+    from amputee_gait import report
+
+    jobs = tmp_path / "jobs"
+    jobs.mkdir()
+    (jobs / "normal.toml").write_text(TINY_NORMAL)
+    for knee in SHIPPED_PROSTHESES:
+        (jobs / f"prosthesis_{knee}.toml").write_text(TINY_PROSTHESIS.replace('"default"', '"other.json"'))
+    shutil.copyfile(DATA_DIR / "default_gains.json", jobs / "other.json")
+    monkeypatch.setattr(report, "JOBS_DIR", jobs)
+    out = tmp_path / "study"
+    with pytest.raises(ConfigError, match="re-makes only the default gains"):
+        report.reproduce(out, cycles=2, from_scratch=True, workers=1, show_progress=False)
+    assert not (out / "optimisation" / "normal").exists()  # refused before any work

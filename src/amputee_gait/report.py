@@ -48,13 +48,21 @@ def _run_jobs(out_dir: Path, workers: int, show_progress: bool) -> tuple[Path, l
 
     opt_dir = out_dir / "optimisation"
     normal_out = opt_dir / "normal"
+    prosthesis_jobs = {knee: JOBS_DIR / f"prosthesis_{knee}.toml" for knee in SHIPPED_PROSTHESES}
+    for knee, path in prosthesis_jobs.items():  # before any work
+        named = load_job(path, {"prosthesis": {"knee": knee}}).problem.normal_gains
+        if named != "default":
+            raise ConfigError(f"{path} drives the intact joints with {named}; --from-scratch re-makes only the"
+                              ' default gains (jobs/normal.toml), so its prosthesis jobs must name normal_gains ='
+                              ' "default"')
     with open_map(workers, None) as evaluation_map:
         job = load_job(JOBS_DIR / "normal.toml")
         run_job(job, normal_out, evaluation_map, resume=normal_out.exists(), show_progress=show_progress)
         files = []
-        for knee in SHIPPED_PROSTHESES:
-            overrides = {"prosthesis": {"knee": knee}, "model": {"normal_gains": str(normal_out / "gains.json")}}
-            job = load_job(JOBS_DIR / f"prosthesis_{knee}.toml", overrides)
+        for knee, path in prosthesis_jobs.items():
+            # The shipped jobs' "default" gains are the ones the normal job above has just re-made.
+            job = load_job(path, {"prosthesis": {"knee": knee}},
+                           replacing={"model": {"normal_gains": str(normal_out / "gains.json")}})
             folder = opt_dir / f"prosthesis_{knee}"
             run_job(job, folder, evaluation_map, resume=folder.exists(), show_progress=show_progress)
             files.append(folder / "prosthesis.json")

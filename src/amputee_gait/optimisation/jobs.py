@@ -171,13 +171,18 @@ class Job:
         return self.population_size * (self.differential_evolution.maxiter + 1) + self.local.maxfev
 
 
-def load_job(path: Path, overrides: dict[str, dict] | None = None) -> Job:
+def load_job(
+    path: Path, overrides: dict[str, dict] | None = None, replacing: dict[str, dict] | None = None
+) -> Job:
     """Read and validate a job file.
 
     Args:
         overrides: section -> {key: value} set from the command line (e.g.
             ``{"prosthesis": {"knee": "elastic"}}``); a file that sets the same key
             to another value is refused rather than silently overridden.
+        replacing: section -> {key: value} set over the file's own value, for a
+            pipeline that re-makes what the file names (``reproduce --from-scratch``
+            replaces ``model.normal_gains = "default"`` with the gains it has just fitted).
     """
     path = Path(path)
     try:
@@ -193,6 +198,8 @@ def load_job(path: Path, overrides: dict[str, dict] | None = None) -> Job:
                 raise ConfigError(f"job file {path} sets {section}.{key} = {table[key]!r}, but the command line "
                                   f"asks for {value!r}")
             table[key] = value
+    for section, values in (replacing or {}).items():
+        document.setdefault(section, {}).update(values)
     return parse_job(document, f"job file {path}", path.resolve().parent, source_path=path)
 
 
