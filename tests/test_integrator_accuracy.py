@@ -132,8 +132,8 @@ def test_prosthesis_walks_default_to_the_linearly_implicit_step_at_1_ms():
 
 @pytest.mark.xfail(strict=True, reason=(
     "not met sample by sample by any shipped design, nor by RK4 at 5e-4 s: over 10 cycles the linearly implicit "
-    "walks at 1e-3 s differ from RK4 at 1.25e-4 s by 8.7 (hydraulic), 4.1 (elastic), 5.7 (MPK) and 7.1 deg "
-    "(friction), RK4 at 5e-4 s by 14.8, 20.7, 1.2 and 10.6 deg. The amputee's "
+    "walks at 1e-3 s differ from RK4 at 1.25e-4 s by 8.7 (hydraulic), 22.0 (elastic), 5.2 (MPK) and 3.3 deg "
+    "(friction), RK4 at 5e-4 s by 14.8, 7.8, 1.3 and 11.4 deg. The amputee's "
     "targets restart at each heel strike, so a step's error in a stride's length shifts every later sample in "
     "time; the designs' figures agree (the next test)"))
 @pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
@@ -155,8 +155,8 @@ def _same_figures(reference, walk, tolerance_deg=0.25):
 
 @pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
 def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_converged(kind):
-    # Measured over these 10 cycles: at most 0.13 deg apart (hydraulic knee 11.34 vs 11.44, elastic 8.57 vs
-    # 8.67, MPK 8.44 vs 8.47, friction 11.51 vs 11.38).
+    # Measured over these 10 cycles: at most 0.10 deg apart (hydraulic knee 11.34 vs 11.44, elastic 7.46 vs
+    # 7.41, MPK 8.43 vs 8.47, friction 11.37 vs 11.30).
     _same_figures(_prosthesis_walk(kind, RK4, REFERENCE_DT),
                   _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR)))
 
@@ -165,7 +165,7 @@ def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_conve
     pytest.param(kind, marks=pytest.mark.xfail(strict=True, reason=(
         "why the prosthesis walks' default step is 1e-3 s: at the linearly implicit step's largest tested step, "
         "2e-3 s, the shipped hydraulic design walks its 10 cycles with a knee 22.0 deg from normal, against 11.4 "
-        "deg with RK4 at 1.25e-4 s (the elastic, MPK and friction designs' figures are within 0.1 deg)"))) if kind == "hydraulic"
+        "deg with RK4 at 1.25e-4 s (the elastic, MPK and friction designs' figures are within 0.12 deg)"))) if kind == "hydraulic"
     else kind
     for kind in sorted(SHIPPED_PROSTHESES)
 ])
