@@ -208,3 +208,27 @@ def test_the_fall_penalty_grows_the_earlier_the_fall_and_effort_and_residual_add
     with_torques, terms = cost(5.0, leg_torque_nm=20.0, hat_torque_nm=30.0)
     assert terms["effort_rms_nm"] == pytest.approx(20.0) and terms["residual_hat_rms_nm"] == pytest.approx(30.0)
     assert with_torques == pytest.approx(late + 0.1 * 20.0 + 0.01 * 30.0)
+
+
+def test_the_grf_shape_term_adds_its_weight_times_one_minus_the_grf_correlation():
+    from dataclasses import replace
+
+    from amputee_gait.control.gains_file import load_gains
+    from amputee_gait.gait.metrics import compute_metrics
+    from amputee_gait.model.gait_model import load_model
+    from amputee_gait.walking.walk import simulate_walk, walk_options
+
+    gm, reference, gains = load_model("normal"), load_reference(), load_gains()
+    result = simulate_walk(gm, reference, gains, walk_options(3, gains.cycle_s or reference.cycle_s))
+    correlation = compute_metrics(result, reference, gm.total_mass_kg).vertical_grf_correlation
+    assert 0.5 < correlation < 1.0
+    plain = WalkCostWeights()
+    args = (gm.total_mass_kg, 3, gains.cycle_s, gains.hat_pitch_target_rad)
+    a, _ = walk_cost(result, reference, plain, *args)
+    b, _ = walk_cost(result, reference, replace(plain, grf_shape_weight_deg=30.0), *args)
+    assert b - a == pytest.approx(30.0 * (1.0 - correlation), rel=1e-12)
+    # A walk without an analysed stride has no GRF shape: it pays the weight in full.
+    standing = standing_result(1.0, "fell")
+    c, _ = walk_cost(standing, reference, plain, *args)
+    d, _ = walk_cost(standing, reference, replace(plain, grf_shape_weight_deg=30.0), *args)
+    assert d - c == pytest.approx(30.0)

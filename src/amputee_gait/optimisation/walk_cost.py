@@ -4,6 +4,7 @@ All terms are in degrees, so they add up: ::
 
     cost = tracking_deg + fall_penalty_deg + w_effort * effort_rms_nm + w_residual * residual_hat_rms_nm
            + w_grf * max(0, peak_vertical_grf_bw - grf_peak_allowed_bw)
+           + w_shape * (1 - vertical_grf_correlation)
 
 * ``tracking_deg``: weighted mean, over the joints, of the stride-normalised RMS
   angle error over the cycles after the first (:func:`~amputee_gait.gait.metrics.compute_metrics`);
@@ -19,6 +20,9 @@ All terms are in degrees, so they add up: ::
 * ``peak_vertical_grf_bw``: the largest single-foot vertical GRF over the analysed
   strides, body weights; only its excess over ``grf_peak_allowed_bw`` costs, so the
   term softens heel-strike impacts without pulling the ordinary ~1.1-1.2 BW peaks.
+* ``vertical_grf_correlation``: of the stride-normalised vertical GRF with the
+  reference's (:class:`~amputee_gait.gait.metrics.GaitMetrics`); a walk without
+  one (no analysed stride) pays the weight in full.
 
 The terms are logged after the walk's summary (:func:`~amputee_gait.gait.walk_summary.walk_summary`),
 with ``hat_pitch_rms_deg``, the ``hat`` error above.
@@ -53,6 +57,7 @@ class WalkCostWeights:
         residual_hat_weight_deg_per_nm: weight of the RMS residual HAT torque, deg per N*m.
         grf_peak_weight_deg_per_bw: weight of the vertical GRF peak's excess, deg per body weight.
         grf_peak_allowed_bw: vertical GRF peak that costs nothing, body weights.
+        grf_shape_weight_deg: weight of one minus the vertical GRF's correlation with the reference's, deg.
     """
 
     joint_weights: tuple[tuple[str, float], ...] = tuple((joint, 1.0) for joint in WEIGHTED_JOINTS)
@@ -61,6 +66,7 @@ class WalkCostWeights:
     residual_hat_weight_deg_per_nm: float = 0.0
     grf_peak_weight_deg_per_bw: float = 0.0
     grf_peak_allowed_bw: float = 1.2
+    grf_shape_weight_deg: float = 0.0
 
     def to_dict(self) -> dict:
         return {
@@ -70,6 +76,7 @@ class WalkCostWeights:
             "residual_hat_weight_deg_per_nm": self.residual_hat_weight_deg_per_nm,
             "grf_peak_weight_deg_per_bw": self.grf_peak_weight_deg_per_bw,
             "grf_peak_allowed_bw": self.grf_peak_allowed_bw,
+            "grf_shape_weight_deg": self.grf_shape_weight_deg,
         }
 
 
@@ -102,9 +109,12 @@ def walk_cost(
     effort = float(np.sqrt(np.mean(result.tau[:, legs] ** 2))) if len(result.t) else 0.0
     residual = metrics.residual_hat_rms_nm if math.isfinite(metrics.residual_hat_rms_nm) else 0.0
     peak = metrics.peak_vertical_grf_bw if math.isfinite(metrics.peak_vertical_grf_bw) else 0.0
+    correlation = metrics.vertical_grf_correlation
+    shape = 1.0 - correlation if math.isfinite(correlation) else 1.0
     cost = (tracking + penalty + weights.effort_weight_deg_per_nm * effort
             + weights.residual_hat_weight_deg_per_nm * residual
-            + weights.grf_peak_weight_deg_per_bw * max(0.0, peak - weights.grf_peak_allowed_bw))
+            + weights.grf_peak_weight_deg_per_bw * max(0.0, peak - weights.grf_peak_allowed_bw)
+            + weights.grf_shape_weight_deg * shape)
     terms = {
         **walk_summary(result, metrics),
         "tracking_deg": tracking,
@@ -163,6 +173,7 @@ def parse_walk_cost(table: Table) -> WalkCostWeights:
         grf_peak_weight_deg_per_bw=table.number("grf_peak_weight_deg_per_bw", d.grf_peak_weight_deg_per_bw,
                                                 minimum=0.0),
         grf_peak_allowed_bw=table.number("grf_peak_allowed_bw", d.grf_peak_allowed_bw, positive=True),
+        grf_shape_weight_deg=table.number("grf_shape_weight_deg", d.grf_shape_weight_deg, minimum=0.0),
     )
     table.finish()
     return parsed
