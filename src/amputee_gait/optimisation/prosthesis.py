@@ -135,7 +135,8 @@ class ProsthesisCostWeights:
             pushed forward and backward by this impulse (N*s, the reference subject's) as
             ``amputee-gait push`` pushes (:data:`ROBUSTNESS_PUSH`); 0 turns this off.
         robustness_penalty_deg: the cost of each pushed walk that falls, deg, times the
-            fraction of the strides after the push it did not make.
+            fraction of the strides after the push it did not make (at least a fifth: a
+            walk that falls after making them still failed).
         robustness_step_fraction: the pushed walks are walked at this fraction of the job's
             step (0 < f <= 1). Below 1 they also reject a design that walks only by the
             step's error: its pushed walks, which start as its walk does, fall.
