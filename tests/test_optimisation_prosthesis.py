@@ -139,6 +139,23 @@ def test_the_variability_term_adds_its_weight_times_the_largest_joint_variabilit
     assert b.cost - a.cost == pytest.approx(2.5 * max(variability), rel=1e-12)
 
 
+
+def test_a_walk_that_falls_is_charged_its_fall_and_not_its_strides_variability(tmp_path):
+    """The strides before a fall vary by the fall itself: charging them made a later fall cost more."""
+    job = TINY_JOB.replace("cycles = 2", "cycles = 8").replace(
+        "[simulation]", "[cost]\nvariability_weight = 5.0\n[simulation]").replace(
+        "log10_knee_stance = { low = 5.0, high = 5.3 }", "log10_knee_stance = { low = 5.14, high = 5.16 }").replace(
+        "ankle_stiffness_stance_nm_per_rad = { low = 500.0, high = 700.0 }",
+        "ankle_stiffness_stance_nm_per_rad = { low = 413.0, high = 415.0 }")  # falls at 3.45 s, after 2 strides a side
+    problem = load_job(_job(tmp_path, job)).problem
+    evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
+    m = evaluation.metrics
+    variability = [v for v in m["stride_variability_deg"].values() if v is not None and math.isfinite(v)]
+    assert m["status"] == "fell" and m["fall_penalty_deg"] > 0.0
+    assert variability and max(variability) > 1.0  # the falling strides do vary
+    assert m["variability_penalty_deg"] == 0.0
+    assert evaluation.cost == pytest.approx(m["difference_deg"] + m["fall_penalty_deg"], rel=1e-12)
+
 def test_the_robustness_term_charges_each_pushed_walk_that_falls_by_the_strides_it_missed(tmp_path):
     """Off by default; on, a design that walks is pushed both ways, each fall costing its share of 20 deg."""
     four = TINY_JOB.replace("cycles = 2", "cycles = 4")

@@ -131,6 +131,7 @@ class ProsthesisCostWeights:
             (:attr:`~amputee_gait.gait.metrics.GaitMetrics.stride_variability_deg`), deg per
             deg. A walk that has not settled on a limit cycle changes its figures when the
             integration step does; this makes the search prefer designs that have settled.
+            Only walks that make their planned cycles are charged (a fall has its own penalty).
         robustness_push_n_s: a design that walks the planned cycles is walked twice more,
             pushed forward and backward by this impulse (N*s, the reference subject's) as
             ``amputee-gait push`` pushes (:data:`ROBUSTNESS_PUSH`); 0 turns this off.
@@ -193,8 +194,10 @@ class ProsthesisDesignProblem:
         used = [(w, e) for w, e in terms if w > 0 and math.isfinite(e)]
         difference = (sum(w * e for w, e in used) / sum(w for w, _ in used)) if used else self.weights.fall_penalty_deg
         penalty = fall_penalty(walk.result, walk.metrics, self.cycles, cycle_s, self.weights.fall_penalty_deg)
+        # Only a walk that made its planned cycles is charged for not settling: the strides of
+        # a fall vary by the fall itself, and charging them made a later fall cost more than an earlier one.
         variability = [v for v in walk.metrics.stride_variability_deg.values() if math.isfinite(v)]
-        unsettled = self.weights.variability_weight * max(variability, default=0.0)
+        unsettled = self.weights.variability_weight * max(variability, default=0.0) if penalty == 0 else 0.0
         robustness = self._robustness_penalty(gait_model, side, reference, prosthesis, cycle_s) if penalty == 0 else {}
         metrics = {
             "difference_deg": difference,
