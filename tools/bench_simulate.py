@@ -9,7 +9,10 @@ wall time and the median CPU time (user + system) of those processes: the CPU
 time moves less than the wall time when other processes share the cores. Then
 one more fresh process times the same work in phases: the imports, numba's first
 load of its cached kernels (a one-off cost of every process, whatever the walk's
-length), the walk, and the summary and files.
+length), the walk, and the summary and files. Last, the floor any numba program
+pays: fresh processes that import NumPy, Pinocchio and numba and call a one-line
+cached ``njit`` function (numba builds its compiler's registries, and imports
+SciPy's BLAS, at the first call of any compiled function, cached or not).
 """
 
 from __future__ import annotations
@@ -61,6 +64,15 @@ for label, at in marks:
     previous = at
 """
 
+# The floor: a one-line cached kernel in a module of its own (numba caches by source file).
+FLOOR_MODULE = """
+import numba
+@numba.njit(cache=True)
+def one(x):
+    return x + 1.0
+"""
+FLOOR = "import numpy, pinocchio, numba, floor_kernel; floor_kernel.one(1.0)"
+
 
 def timed_run(argv: list[str]) -> tuple[float, float]:
     """Wall and CPU (user + system) seconds of one process running ``argv``."""
@@ -93,6 +105,13 @@ def main(argv=None) -> int:
         print("one more process, in phases:")
         code = f"CYCLES = {args.cycles}\nfrom pathlib import Path\nOUT = Path({str(out)!r})\n{PHASES}"
         subprocess.run([sys.executable, "-c", code], check=True, env=os.environ | {"OPENBLAS_NUM_THREADS": "1"})
+        (out / "floor_kernel.py").write_text(FLOOR_MODULE)
+        floor = [sys.executable, "-c", f"import sys; sys.path.insert(0, {str(out)!r}); {FLOOR}"]
+        timed_run(floor)  # writes the kernel's cache
+        floor_walls = [timed_run(floor)[0] for _ in range(args.runs)]
+        print(f"the floor, {args.runs} fresh processes importing numpy, pinocchio, numba and calling a one-line "
+              f"cached njit function:\n  wall median {statistics.median(floor_walls):.3f} s "
+              f"(best {min(floor_walls):.3f} s)")
     return 0
 
 
