@@ -183,7 +183,8 @@ def test_a_design_that_falls_unpushed_is_not_pushed(tmp_path):
 
 
 @pytest.mark.parametrize("setting", ["robustness_push_n_s = -1.0", "robustness_step_fraction = 0.0",
-                                     "robustness_step_fraction = 1.5"])
+                                     "robustness_step_fraction = 1.5", "consistency_weight = -1.0",
+                                     "consistency_dt_s = 0.0", "consistency_dt_s = 1e-3"])
 def test_a_push_outside_its_range_is_refused_naming_the_field(tmp_path, setting):
     path = _job(tmp_path, TINY_JOB.replace("[simulation]", f"[cost]\n{setting}\n[simulation]"))
     with pytest.raises(ConfigError, match=setting.split()[0]):
@@ -207,3 +208,47 @@ def test_the_pushed_walks_are_walked_at_the_fraction_of_the_jobs_step(tmp_path, 
     evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
     assert evaluation.metrics["robustness_penalty_deg"] == 0.0
     assert seen == [(10.0, 4e-4), (-10.0, 4e-4)]
+
+
+def test_the_consistency_term_charges_the_change_of_the_figures_under_rk4(tmp_path):
+    """Off by default; on, a design that walks is walked again with RK4 at consistency_dt_s, and the larger
+    change of its knee or ankle figure costs the weight times it."""
+    from amputee_gait.model.prosthetic_model import load_prosthetic_model
+    from amputee_gait.gait.reference import load_reference
+    from amputee_gait.walking.prosthesis_walk import simulate_prosthesis
+
+    four = TINY_JOB.replace("cycles = 2", "cycles = 4")
+    plain = load_job(_job(tmp_path, four)).problem
+    checked = load_job(_job(tmp_path, four.replace(
+        "[simulation]", "[cost]\nconsistency_weight = 3.0\nconsistency_dt_s = 2.5e-4\n[simulation]"),
+        "checked.toml")).problem
+    x = [(p.low + p.high) / 2 for p in plain.free]
+    a, b = plain.evaluate(x), checked.evaluate(x)
+    assert a.metrics["fall_penalty_deg"] == 0.0 and "consistency_penalty_deg" not in a.metrics
+    gait_model, side = load_prosthetic_model("transfemoral")
+    rk4 = simulate_prosthesis(gait_model, side, load_reference("winter1991"), checked.prosthesis_parameters(x), 4,
+                              dt_s=2.5e-4, integrator="rk4")
+    assert b.metrics["rk4_knee_mean_abs_diff_deg"] == rk4.knee_mean_abs_diff_deg
+    assert b.metrics["rk4_ankle_mean_abs_diff_deg"] == rk4.ankle_mean_abs_diff_deg
+    change = max(abs(rk4.knee_mean_abs_diff_deg - a.metrics["knee_mean_abs_diff_deg"]),
+                 abs(rk4.ankle_mean_abs_diff_deg - a.metrics["ankle_mean_abs_diff_deg"]))
+    assert 0.0 < change < 1.0  # the same gait, to the linearly implicit step's error
+    assert b.metrics["consistency_penalty_deg"] == pytest.approx(3.0 * change, rel=1e-12)
+    assert b.cost - a.cost == pytest.approx(3.0 * change, rel=1e-12)
+
+
+def test_a_design_whose_rk4_walk_stops_short_is_charged_that_walks_fall_penalty(tmp_path, monkeypatch):
+    from amputee_gait.optimisation import prosthesis as design
+
+    real = design.simulate_prosthesis
+
+    def short_rk4(gait_model, side, reference, prosthesis, cycles, **kw):
+        return real(gait_model, side, reference, prosthesis, 1 if kw["integrator"] == "rk4" else cycles, **kw)
+
+    monkeypatch.setattr(design, "simulate_prosthesis", short_rk4)
+    job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace(
+        "[simulation]", "[cost]\nconsistency_weight = 3.0\n[simulation]")
+    problem = load_job(_job(tmp_path, job)).problem
+    evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
+    assert evaluation.metrics["fall_penalty_deg"] == 0.0
+    assert evaluation.metrics["consistency_penalty_deg"] == pytest.approx(100.0 * (1 - 1 / 4))

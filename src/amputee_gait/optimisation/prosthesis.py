@@ -19,6 +19,8 @@ Job sections::
     robustness_push_n_s = 0.0     # > 0: a design that walks is also pushed forward and backward (N*s)
     robustness_penalty_deg = 20.0 # per pushed walk that falls, x the fraction of the 5 strides after it missed
     robustness_step_fraction = 1.0  # the pushed walks' step, as a fraction of [simulation] dt_s
+    consistency_weight = 0.0      # > 0: a design that walks (and survives the pushes) is walked again with RK4
+    consistency_dt_s = 2.5e-4     # at this step; x the larger change of its knee or ankle figure, deg per deg
     [simulation]
     cycles = 6
     integrator = "linearly_implicit"   # default (prosthesis_walk.DEFAULT_INTEGRATOR); see integration_settings.py
@@ -66,6 +68,7 @@ from ..walking.prosthesis_walk import (
 )
 from ..walking.push import DIRECTIONS, PushTestSettings, pushed_walk
 from ..walking.walk import played_cycle_s
+from ..dynamics.integrators import LARGEST_TESTED_STEP_S
 from .integration_settings import parse_integration
 from .job_inputs import model_file, reference_file
 from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
@@ -141,6 +144,14 @@ class ProsthesisCostWeights:
         robustness_step_fraction: the pushed walks are walked at this fraction of the job's
             step (0 < f <= 1). Below 1 they also reject a design that walks only by the
             step's error: its pushed walks, which start as its walk does, fall.
+        consistency_weight: a design that walks the planned cycles (and survives the pushes,
+            when they are on) is walked again with RK4, the tests' reference integrator, at
+            ``consistency_dt_s`` (s); it costs this weight times the larger of the changes of
+            its knee and ankle figures (deg per deg), or that walk's fall penalty if it falls.
+            0 turns this off. Why: some designs sit where two gaits meet, and the job's step
+            picks one; a friction knee walked 10.9 deg at every linearly implicit step from
+            1e-3 down to 1.25e-4 s and 12.5 deg with RK4 at 2.5e-4 s and below (and with the
+            linearly implicit step at 6.25e-5 s). Pushes do not see it: both gaits survive them.
     """
 
     knee_weight: float = 1.0
@@ -150,6 +161,8 @@ class ProsthesisCostWeights:
     robustness_push_n_s: float = 0.0
     robustness_penalty_deg: float = 20.0
     robustness_step_fraction: float = 1.0
+    consistency_weight: float = 0.0
+    consistency_dt_s: float = 2.5e-4
 
 
 @dataclass(frozen=True)
@@ -199,17 +212,35 @@ class ProsthesisDesignProblem:
         variability = [v for v in walk.metrics.stride_variability_deg.values() if math.isfinite(v)]
         unsettled = self.weights.variability_weight * max(variability, default=0.0) if penalty == 0 else 0.0
         robustness = self._robustness_penalty(gait_model, side, reference, prosthesis, cycle_s) if penalty == 0 else {}
+        consistency = (self._consistency_penalty(gait_model, side, reference, prosthesis, walk, cycle_s)
+                       if penalty == 0 and robustness.get("robustness_penalty_deg", 0.0) == 0 else {})
         metrics = {
             "difference_deg": difference,
             "fall_penalty_deg": penalty,
             "variability_penalty_deg": unsettled,
             **robustness,
+            **consistency,
             "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
             "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
             **walk_summary(walk.result, walk.metrics),
         }
-        cost = difference + penalty + unsettled + robustness.get("robustness_penalty_deg", 0.0)
+        cost = (difference + penalty + unsettled + robustness.get("robustness_penalty_deg", 0.0)
+                + consistency.get("consistency_penalty_deg", 0.0))
         return Evaluation(cost=float(cost), metrics=metrics)
+
+    def _consistency_penalty(self, gait_model, side, reference, prosthesis, walk, cycle_s) -> dict:
+        """The RK4 walk's cost term and its figures (``{}`` when the term is off)."""
+        if self.weights.consistency_weight == 0.0:
+            return {}
+        check = simulate_prosthesis(gait_model, side, reference, prosthesis, self.cycles,
+                                    normal_gains=self.normal_gains_path, intact=self.intact,
+                                    dt_s=self.weights.consistency_dt_s, integrator="rk4")
+        fell = fall_penalty(check.result, check.metrics, self.cycles, cycle_s, self.weights.fall_penalty_deg)
+        changes = [abs(check.knee_mean_abs_diff_deg - walk.knee_mean_abs_diff_deg),
+                   abs(check.ankle_mean_abs_diff_deg - walk.ankle_mean_abs_diff_deg)]
+        penalty = fell if fell > 0 else self.weights.consistency_weight * max(changes)
+        return {"consistency_penalty_deg": penalty, "rk4_knee_mean_abs_diff_deg": check.knee_mean_abs_diff_deg,
+                "rk4_ankle_mean_abs_diff_deg": check.ankle_mean_abs_diff_deg}
 
     def _robustness_penalty(self, gait_model, side, reference, prosthesis, cycle_s) -> dict:
         """The pushed walks' cost term and what they reached (``{}`` when the term is off)."""
@@ -242,7 +273,9 @@ class ProsthesisDesignProblem:
                      "variability_weight": self.weights.variability_weight,
                      "robustness_push_n_s": self.weights.robustness_push_n_s,
                      "robustness_penalty_deg": self.weights.robustness_penalty_deg,
-                     "robustness_step_fraction": self.weights.robustness_step_fraction},
+                     "robustness_step_fraction": self.weights.robustness_step_fraction,
+                     "consistency_weight": self.weights.consistency_weight,
+                     "consistency_dt_s": self.weights.consistency_dt_s},
             "simulation": {"cycles": self.cycles, "integrator": self.integrator, "dt_s": self.dt_s},
         }
 
@@ -322,6 +355,9 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         robustness_penalty_deg=cost.number("robustness_penalty_deg", d.robustness_penalty_deg, minimum=0.0),
         robustness_step_fraction=cost.number("robustness_step_fraction", d.robustness_step_fraction, positive=True,
                                              maximum=1.0),
+        consistency_weight=cost.number("consistency_weight", d.consistency_weight, minimum=0.0),
+        consistency_dt_s=cost.number("consistency_dt_s", d.consistency_dt_s, positive=True,
+                                     maximum=LARGEST_TESTED_STEP_S["rk4"]),
     )
     cost.finish()
     if weights.knee_weight == weights.ankle_weight == 0.0:
