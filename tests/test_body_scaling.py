@@ -187,8 +187,11 @@ def test_two_similar_bodies_walk_the_same_dimensionless_gait(tmp_path, ref):
     gait for two cycles: every angle, length over L and force over body weight, and the step of every event.
 
     Measured on the residual walker: 1e-13 rad for the first 0.67 s, then 4.6e-5 rad (0.003 deg), 3e-6 L and
-    5e-4 BW: at 0.78 s a friction point's stick-slip decision, a near-tie, falls the other way by rounding; on
-    the self-balanced default walker the same tie leaves 1.2e-4 rad (0.007 deg). (The linearly implicit step agrees to only
+    5e-4 BW: at 0.78 s a friction point's stick-slip decision, a near-tie, falls the other way by rounding. On
+    the self-balanced default walker: 1e-13 rad for the first 1.94 s, then 7e-6 rad, 2e-7 L and 2e-4 BW. (Its
+    stance hips split the HAT torque by the feet's loads once their sum exceeds a threshold; while that was
+    1 N for every body, not a fraction of the weight, the two walks parted at the 9th step, by 0.03 rad
+    on the GRF-shaped gains.) (The linearly implicit step agrees to only
     ~2e-6 from the first step: the stance foot's lowest point starts at z = 0, where rounding decides whether its
     sticking bristle's damping enters the implicit matrix.) With the contact left at the reference subject's
     constants the same two walks differ by degrees: the test sees an unscaled parameter."""
@@ -206,8 +209,8 @@ def test_two_similar_bodies_walk_the_same_dimensionless_gait(tmp_path, ref):
                 np.abs(a.grf / big.body.weight_n - b.grf / small.body.weight_n).max())
 
     angle, length, force = differences(b)
-    # rad, L, body weights (the contact is stiff: at the tie one sample's force moves by 0.017 BW)
-    assert angle < 5e-4 and length < 5e-4 and force < 0.05
+    # rad, L, body weights (the contact is stiff: at a tie one sample's force can move by 0.017 BW)
+    assert angle < 1e-4 and length < 1e-5 and force < 0.05
     assert np.abs(a.v[:, angles] * dt_big - b.v[:, angles] * dt_small).max() < 1e-4  # rad per dimensionless step
     assert len(a.events) >= 6
     assert [(e.side, e.kind, round(e.time_s / dt_big)) for e in a.events] == [

@@ -68,6 +68,7 @@ from ..dynamics.events import GaitEvent
 from ..dynamics.pinocchio_views import placements_view
 from ..errors import ConfigError
 from ..gait.reference import GaitReference
+from ..model.anthropometry import REFERENCE_BODY
 from ..model.gait_model import GaitModel
 from ..parameter_fields import check_values, parse_table
 from ..vector_layout import vector_layout
@@ -98,6 +99,7 @@ _B = vector_layout(
     velocity_gain=1, position_gain=1, nominal_speed=1,
     ankle_joint=len(SIDES),  # Pinocchio joint ids of the right, left ankles (as floats)
     loaded=len(SIDES),  # 1.0 while the right, left foot is in stance (set at the gait events)
+    min_split_load_n=1,  # below this total vertical GRF there is no load to split (1 N for the reference subject)
 )
 
 
@@ -111,8 +113,9 @@ def _update_load_and_balance(grf, com, com_velocity, placements, b, p):
     if b[_B.stance_hip] != 0.0:
         fz_right, fz_left = grf[0, 1], grf[1, 1]
         total = fz_right + fz_left
-        p[_P.load] = fz_right / total if total > 1.0 else 0.0
-        p[_P.load + 1] = fz_left / total if total > 1.0 else 0.0
+        loaded = total > b[_B.min_split_load_n]
+        p[_P.load] = fz_right / total if loaded else 0.0
+        p[_P.load + 1] = fz_left / total if loaded else 0.0
     gain, position_gain = b[_B.velocity_gain], b[_B.position_gain]
     if gain == 0.0 and position_gain == 0.0:
         return
@@ -322,6 +325,8 @@ class PDTrackingController:
         self._b[_B.position_gain] = parameters.balance_position_gain_rad_per_m
         self._b[_B.nominal_speed] = parameters.balance_nominal_speed_m_s
         self._b[_B.ankle_joint : _B.loaded] = [gait_model.model.getJointId(f"{side}_ankle") for side in SIDES]
+        # A fraction of the body weight, so that similar bodies split their loads at the same dimensionless instant.
+        self._b[_B.min_split_load_n] = 1.0 * gait_model.body.ratio("N", REFERENCE_BODY)
         self._balancing = bool(parameters.balance_velocity_gain_rad_s_per_m or parameters.balance_position_gain_rad_per_m)
 
     def reset(self, phase: float = 0.0) -> None:
