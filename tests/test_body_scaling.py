@@ -224,7 +224,9 @@ GRID = [(m, h) for h in (1.50, 1.75, 2.00) for m in (50.0, 80.0, 110.0)]
 
 
 def test_the_shipped_gains_walk_every_subject_of_the_validated_range(tmp_path):
-    """Each subject's RMS error of every joint is within 1 deg of the default subject's (measured: 0.03 deg)."""
+    """Each subject's RMS error of every joint is within 0.1 deg of the default subject's (measured: 0.001 deg
+    for the shorter bodies, whose default step is shortened to the reference subject's in their own time unit,
+    and 0.011 deg for the 2.00 m ones, which keep 2e-3 s, a shorter step in theirs)."""
     default = run_normal_walk(tmp_path / "default", show_progress=False)
     assert default["cycles_completed"] == 10
     for mass_kg, height_m in GRID:
@@ -235,13 +237,13 @@ def test_the_shipped_gains_walk_every_subject_of_the_validated_range(tmp_path):
         assert summary["status"] == "completed" and summary["cycles_completed"] == 10, where
         assert summary["body"]["height_m"] == pytest.approx(height_m, rel=1e-12)
         for joint, rms in summary["rms_error_deg"].items():
-            assert abs(rms - default["rms_error_deg"][joint]) < 1.0, (where, joint, rms)
+            assert abs(rms - default["rms_error_deg"][joint]) < 0.1, (where, joint, rms)
         # and the walk is the same gait in dimensionless terms: stride in sqrt(L/g), speed in sqrt(g L)
         leg = summary["body"]["leg_length_m"]
         assert summary["stride_time_s"] / math.sqrt(leg / G) == pytest.approx(
-            default["stride_time_s"] / math.sqrt(0.954 / G), rel=5e-3), where
+            default["stride_time_s"] / math.sqrt(0.954 / G), rel=1e-3), where
         assert summary["mean_speed_m_s"] / math.sqrt(G * leg) == pytest.approx(
-            default["mean_speed_m_s"] / math.sqrt(G * 0.954), rel=5e-3), where
+            default["mean_speed_m_s"] / math.sqrt(G * 0.954), rel=1e-3), where
 
 
 def _scuff(detector: GaitEventDetector, load_n: float) -> list:
@@ -360,3 +362,14 @@ def test_the_converter_turns_an_absolute_file_into_the_shipped_form(tmp_path, ca
     assert _flat(load_gains(old).to_dict()) == pytest.approx(_flat(gains.to_dict()), rel=3e-16, abs=0)
     assert module.main([str(old)]) == 2  # never twice
     assert "already says form" in capsys.readouterr().err
+
+
+def test_the_default_step_is_shortened_for_a_shorter_body_by_its_time_unit():
+    from amputee_gait.walking.walk import walk_options
+
+    short = BodyScale(mass_kg=50.0, leg_length_m=0.954 * 1.5 / 1.8)
+    tall = BodyScale(mass_kg=110.0, leg_length_m=0.954 * 2.0 / 1.8)
+    assert walk_options(10, 1.1).dt_s == 2e-3  # the reference subject's: its walks do not move
+    assert walk_options(10, 1.1, body=short).dt_s == pytest.approx(2e-3 * math.sqrt(1.5 / 1.8), rel=1e-12)
+    assert walk_options(10, 1.1, body=tall).dt_s == 2e-3  # never beyond the largest tested step in seconds
+    assert walk_options(10, 1.1, dt_s=1e-3, body=short).dt_s == 1e-3  # a step asked for is kept

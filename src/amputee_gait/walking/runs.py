@@ -43,7 +43,7 @@ def run_normal_walk(
     gait_model = load_model(model)
     ref = load_reference(reference, mapping=reference_map).for_body(gait_model.body)
     parameters, completion = load_gains_file(gains)
-    options = walk_options(cycles, played_cycle_s(gait_model, ref, parameters), dt_s, integrator)
+    options = walk_options(cycles, played_cycle_s(gait_model, ref, parameters), dt_s, integrator, gait_model.body)
     with progress_bar(options.duration_s, show_progress, "simulating") as update:
         result = simulate_walk(gait_model, ref, parameters, options, progress=update)
     metrics = compute_metrics(result, ref, gait_model.total_mass_kg)

@@ -20,10 +20,11 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from ..body_scaling import BodyScale
 from ..control.pd_tracking import PDTrackingController, PDTrackingParameters
 from ..conventions import CONTACT_FRAMES, SIDES
 from ..dynamics.contact import ContactParameters
-from ..dynamics.integrators import LINEARLY_IMPLICIT
+from ..dynamics.integrators import LARGEST_TESTED_STEP_S, LINEARLY_IMPLICIT
 from ..dynamics.simulation import SimulationOptions, SimulationResult, Simulator
 from ..errors import ConfigError
 from ..gait.metrics import MIN_STRIDE_FRACTION
@@ -45,14 +46,22 @@ def played_cycle_s(gait_model: GaitModel, reference: GaitReference, parameters: 
 
 
 def walk_options(
-    cycles: int, cycle_s: float, dt_s: float | None = None, integrator: str = LINEARLY_IMPLICIT
+    cycles: int, cycle_s: float, dt_s: float | None = None, integrator: str = LINEARLY_IMPLICIT,
+    body: BodyScale = REFERENCE_BODY,
 ) -> SimulationOptions:
     """Options for a walk of ``cycles`` gait cycles of about ``cycle_s`` each.
 
     It stops once the right foot has completed them (scuffs and bounces merged
     as in :mod:`~amputee_gait.gait.metrics`), with time to spare for a slower walk.
-    ``dt_s=None`` is the integrator's largest tested step.
+    ``dt_s=None`` is the integrator's largest tested step, shortened for a body
+    shorter than the reference subject's by its time unit sqrt(L/g): the step was
+    tested on the reference subject, and a similar shorter body at the same step in
+    seconds takes a longer step in its own time (a 1.50 m walker at 2e-3 s walked
+    knee RMS 2.2 deg against 1.4 at its own 1.83e-3 s, the reference subject's
+    figures at 2e-3 s).
     """
+    if dt_s is None:
+        dt_s = LARGEST_TESTED_STEP_S[integrator] * min(1.0, body.ratio("s", REFERENCE_BODY))
     return SimulationOptions(
         integrator=integrator,
         dt_s=dt_s,
