@@ -184,7 +184,9 @@ def test_a_design_that_falls_unpushed_is_not_pushed(tmp_path):
 
 @pytest.mark.parametrize("setting", ["robustness_push_n_s = -1.0", "robustness_step_fraction = 0.0",
                                      "robustness_step_fraction = 1.5", "consistency_weight = -1.0",
-                                     "consistency_dt_s = 0.0", "consistency_dt_s = 1e-3"])
+                                     "consistency_dt_s = 0.0", "consistency_dt_s = 1e-3",
+                                     "robustness_smaller_push_fraction = -0.5",
+                                     "robustness_smaller_push_fraction = 1.0"])
 def test_a_push_outside_its_range_is_refused_naming_the_field(tmp_path, setting):
     path = _job(tmp_path, TINY_JOB.replace("[simulation]", f"[cost]\n{setting}\n[simulation]"))
     with pytest.raises(ConfigError, match=setting.split()[0]):
@@ -252,3 +254,25 @@ def test_a_design_whose_rk4_walk_stops_short_is_charged_that_walks_fall_penalty(
     evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
     assert evaluation.metrics["fall_penalty_deg"] == 0.0
     assert evaluation.metrics["consistency_penalty_deg"] == pytest.approx(100.0 * (1 - 1 / 4))
+
+
+def test_the_smaller_pushes_are_the_fraction_of_the_impulse_both_ways(tmp_path, monkeypatch):
+    from amputee_gait.optimisation import prosthesis as design
+    from amputee_gait.walking.push import PushOutcome
+
+    job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace(
+        "[simulation]", "[cost]\nrobustness_push_n_s = 10.0\nrobustness_smaller_push_fraction = 0.4\n[simulation]")
+    problem = load_job(_job(tmp_path, job)).problem
+    seen = []
+
+    def pushed(*args):
+        seen.append(args[5])  # impulse
+        return PushOutcome(args[5], abs(args[5]) > 5.0, 5 if abs(args[5]) > 5.0 else 2, "completed", ""), None
+
+    monkeypatch.setattr(design, "pushed_walk", pushed)
+    evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
+    assert sorted(seen) == pytest.approx([-10.0, -4.0, 4.0, 10.0], rel=1e-12)
+    # the two smaller pushes fall after 2 of the 5 strides: each costs 20 deg x 3/5
+    assert evaluation.metrics["robustness_penalty_deg"] == pytest.approx(2 * 20.0 * 3 / 5, rel=1e-12)
+    assert evaluation.metrics["strides_after_backward_smaller_push"] == 2
+    assert evaluation.metrics["strides_after_forward_push"] == 5

@@ -19,6 +19,7 @@ Job sections::
     robustness_push_n_s = 0.0     # > 0: a design that walks is also pushed forward and backward (N*s)
     robustness_penalty_deg = 20.0 # per pushed walk that falls, x the fraction of the 5 strides after it missed
     robustness_step_fraction = 1.0  # the pushed walks' step, as a fraction of [simulation] dt_s
+    robustness_smaller_push_fraction = 0.0  # > 0: also pushed both ways by this fraction of the impulse
     consistency_weight = 0.0      # > 0: a design that walks (and survives the pushes) is walked again with RK4
     consistency_dt_s = 2.5e-4     # at this step; x the larger change of its knee or ankle figure, deg per deg
     [simulation]
@@ -36,6 +37,7 @@ normal job, the numbers are the reference subject's, scaled to the job's model b
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -144,6 +146,11 @@ class ProsthesisCostWeights:
         robustness_step_fraction: the pushed walks are walked at this fraction of the job's
             step (0 < f <= 1). Below 1 they also reject a design that walks only by the
             step's error: its pushed walks, which start as its walk does, fall.
+        robustness_smaller_push_fraction: 0 < f < 1 pushes each design twice more, forward
+            and backward by f times the impulse, charged as the others; 0 turns them off.
+            Why: survival is not monotonic in the impulse, and a search tested at one
+            impulse only found a hydraulic design that survived 10 N*s backward and fell
+            after 4, 6 and 8.
         consistency_weight: a design that walks the planned cycles (and survives the pushes,
             when they are on) is walked again with RK4, the tests' reference integrator, at
             ``consistency_dt_s`` (s); it costs this weight times the larger of the changes of
@@ -161,6 +168,7 @@ class ProsthesisCostWeights:
     robustness_push_n_s: float = 0.0
     robustness_penalty_deg: float = 20.0
     robustness_step_fraction: float = 1.0
+    robustness_smaller_push_fraction: float = 0.0
     consistency_weight: float = 0.0
     consistency_dt_s: float = 2.5e-4
 
@@ -249,14 +257,17 @@ class ProsthesisDesignProblem:
             return {}
         normal = _normal_gains(str(self.normal_gains_path))
         penalty, strides = 0.0, {}
-        for direction, sign in DIRECTIONS.items():
+        fractions = {"": 1.0}
+        if self.weights.robustness_smaller_push_fraction > 0.0:
+            fractions["_smaller"] = self.weights.robustness_smaller_push_fraction
+        for (direction, sign), (suffix, fraction) in itertools.product(DIRECTIONS.items(), fractions.items()):
             outcome, _ = pushed_walk(
                 gait_model, reference,
                 lambda: amputee_controller(gait_model, side, reference, prosthesis, self.normal_gains_path,
                                            self.intact, self.integrator),
-                normal.hat_pitch_target_rad, cycle_s, sign * impulse, ROBUSTNESS_PUSH, self.integrator,
+                normal.hat_pitch_target_rad, cycle_s, sign * fraction * impulse, ROBUSTNESS_PUSH, self.integrator,
                 prosthetic_start(prosthesis, side), self.dt_s * self.weights.robustness_step_fraction)
-            strides[f"strides_after_{direction}_push"] = outcome.strides_after_push
+            strides[f"strides_after_{direction}{suffix}_push"] = outcome.strides_after_push
             if not outcome.survived:
                 missed = 1.0 - min(outcome.strides_after_push, ROBUSTNESS_PUSH.strides_after) / ROBUSTNESS_PUSH.strides_after
                 penalty += self.weights.robustness_penalty_deg * max(missed, 1.0 / ROBUSTNESS_PUSH.strides_after)
@@ -274,6 +285,7 @@ class ProsthesisDesignProblem:
                      "robustness_push_n_s": self.weights.robustness_push_n_s,
                      "robustness_penalty_deg": self.weights.robustness_penalty_deg,
                      "robustness_step_fraction": self.weights.robustness_step_fraction,
+                     "robustness_smaller_push_fraction": self.weights.robustness_smaller_push_fraction,
                      "consistency_weight": self.weights.consistency_weight,
                      "consistency_dt_s": self.weights.consistency_dt_s},
             "simulation": {"cycles": self.cycles, "integrator": self.integrator, "dt_s": self.dt_s},
@@ -355,6 +367,8 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         robustness_penalty_deg=cost.number("robustness_penalty_deg", d.robustness_penalty_deg, minimum=0.0),
         robustness_step_fraction=cost.number("robustness_step_fraction", d.robustness_step_fraction, positive=True,
                                              maximum=1.0),
+        robustness_smaller_push_fraction=cost.number("robustness_smaller_push_fraction",
+                                                     d.robustness_smaller_push_fraction, minimum=0.0, maximum=0.99),
         consistency_weight=cost.number("consistency_weight", d.consistency_weight, minimum=0.0),
         consistency_dt_s=cost.number("consistency_dt_s", d.consistency_dt_s, positive=True,
                                      maximum=LARGEST_TESTED_STEP_S["rk4"]),
