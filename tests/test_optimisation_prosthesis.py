@@ -215,8 +215,8 @@ def test_the_pushed_walks_are_walked_at_the_fraction_of_the_jobs_step(tmp_path, 
 def test_the_consistency_term_charges_the_change_of_the_figures_under_rk4(tmp_path):
     """Off by default; on, a design that walks is walked again with RK4 at consistency_dt_s, and the larger
     change of its knee or ankle figure costs the weight times it."""
-    from amputee_gait.model.prosthetic_model import load_prosthetic_model
     from amputee_gait.gait.reference import load_reference
+    from amputee_gait.model.prosthetic_model import load_prosthetic_model
     from amputee_gait.walking.prosthesis_walk import simulate_prosthesis
 
     four = TINY_JOB.replace("cycles = 2", "cycles = 4")

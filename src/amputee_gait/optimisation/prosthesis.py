@@ -52,6 +52,7 @@ from ..control.knees.registry import mechanisms
 from ..control.parameter_declarations import PROSTHESIS_FIELDS
 from ..control.pd_tracking import PDTrackingParameters
 from ..control.prosthesis import ProsthesisParameters
+from ..dynamics.integrators import LARGEST_TESTED_STEP_S
 from ..errors import AmputeeGaitError, ConfigError
 from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
 from ..gait.reference import GaitReference, load_reference
@@ -70,7 +71,6 @@ from ..walking.prosthesis_walk import (
 )
 from ..walking.push import DIRECTIONS, PushTestSettings, pushed_walk
 from ..walking.walk import played_cycle_s
-from ..dynamics.integrators import LARGEST_TESTED_STEP_S
 from .integration_settings import parse_integration
 from .job_inputs import model_file, reference_file
 from .problem import Evaluation, FreeParameter, free_to_dict, parse_free_parameters
