@@ -280,16 +280,17 @@ def test_the_prosthesis_geometry_is_fitted_to_the_base_models_body(tmp_path):
     assert small.body == base.body
 
 
-# The elastic knee (N/m) and the MPK (its hydraulic cylinder, N*s^2/m^2). Both amputees walk the shipped hydraulic
-# design too, but its figures move more with the rounding (knee 10.66 vs 11.05 deg over these 4 cycles).
-@pytest.mark.parametrize("knee", ["elastic", "mpk"])
+# Every mechanism's own units: the hydraulic damper and the MPK's cylinder (N*s^2/m^2), the elastic knee (N/m),
+# the friction knee and its assist spring (N*m, N*m/rad). Measured over these 4 cycles: within 0.012 deg (the
+# hydraulic knee; 0.4 deg before the stance hips' load split was scaled with the body weight).
+@pytest.mark.parametrize("knee", ["hydraulic", "elastic", "friction", "mpk"])
 def test_a_shipped_design_acts_alike_on_a_similar_amputee(tmp_path, ref, knee):
     """The prosthesis' coefficients (the knee's own units, its settings, the ankle, the stance switch in BW) and
     its geometry scale with the body: a 50 kg, 1.50 m amputee walks the shipped design as the 75 kg, 1.80 m
     one does, at the same dimensionless step of the default integrator. (At the same step in seconds they need
     not: the prosthesis walks are sensitive to the step: over 10 cycles an earlier hydraulic design's walk with
     RK4 at 4.74e-4 s missed normal by 22 deg, at 5e-4 s by 4.5 deg.) The self-balanced designs agree within the
-    0.1 deg bound, rounding amplified by the walk; an unscaled parameter moves them by degrees."""
+    0.05 deg bound, rounding amplified by the walk; an unscaled parameter moves them by degrees."""
     base = _model(tmp_path, 50.0, 1.50)
     model = tmp_path / "tf.urdf"
     assert main(["model", "prosthesis", "--base", str(base.path), "--out", str(model)]) == 0
@@ -301,8 +302,8 @@ def test_a_shipped_design_acts_alike_on_a_similar_amputee(tmp_path, ref, knee):
     a = simulate_prosthesis(big, big_side, ref, design, 4, dt_s=dt_s)
     b = simulate_prosthesis(small, side, ref, design, 4, dt_s=dt_s * time_ratio)
     assert a.result.status == b.result.status == "completed"
-    assert b.knee_mean_abs_diff_deg == pytest.approx(a.knee_mean_abs_diff_deg, abs=0.1)
-    assert b.ankle_mean_abs_diff_deg == pytest.approx(a.ankle_mean_abs_diff_deg, abs=0.1)
+    assert b.knee_mean_abs_diff_deg == pytest.approx(a.knee_mean_abs_diff_deg, abs=0.05)
+    assert b.ankle_mean_abs_diff_deg == pytest.approx(a.ankle_mean_abs_diff_deg, abs=0.05)
 
 
 def _refused(argv, capsys, *needles):
