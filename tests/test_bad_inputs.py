@@ -126,9 +126,9 @@ PROSTHESIS_CASES = [
     ("prosthesis.knee_stance", True, "prosthesis.knee_stance = true"),
     ("prosthesis.knee_stance", "1e5", "prosthesis.knee_stance = '1e5'"),
     ("prosthesis.friction_regularisation_rad_s", 0.0, "prosthesis.friction_regularisation_rad_s = 0.0"),
-    # 0.1 BW = 73.6 N for the reference subject, above stance_on_n
-    ("prosthesis.stance_off_n", 0.1, ("prosthesis.stance_off_n = 73.575 N for the reference subject: expected a force "
-     "below stance_on_n = 50 N")),
+    # 0.7 BW = 515 N for the reference subject, above the shipped hydraulic design's stance_on_n
+    ("prosthesis.stance_off_n", 0.7, ("prosthesis.stance_off_n = 515.025 N for the reference subject: expected a "
+     "force below stance_on_n = 475.577 N")),
     ("prosthesis.knee_damping", 1.0, "prosthesis.knee_damping: unknown key"),
     ("design", "x", "design: unknown top-level key"),
     ("prosthesis", ..., "prosthesis is missing"),

@@ -39,19 +39,24 @@ linearly implicit integrator at 2e-3 s), each walk 20 cycles:
   5.1 deg, 4.2 BW heel strikes, GRF correlation 0.81;
 * phase reset at each heel strike, foot placement on COM velocity *and* the
   COM's distance ahead of the stance ankle (SIMBICON's c_v, c_d), a cost on GRF
-  peaks above 1.3 BW, the HAT's lean target free (the shipped gains: 3,715 +
-  1,794 walks): 40 cycles without a fall, stride-to-stride variability 0.01 deg
-  (a limit cycle), zero world torque, peak 1.30 BW, GRF correlation 0.895, RMS
-  vs Winter hip 6.1/6.4, knee 1.6/2.6, ankle 4.2/4.3 deg (right/left), HAT 0.09
-  deg about its 1.1 deg lean; it survives pushes of 88.7 N*s forward and 32.0
-  N*s backward (``amputee-gait push``). Its figures agree with RK4 at 2.5e-4 s
-  to 0.15 deg.
+  peaks above 1.3 BW, the HAT's lean target free (3,715 + 1,794 walks): 40
+  cycles without a fall, stride-to-stride variability 0.01 deg (a limit cycle),
+  zero world torque, peak 1.30 BW, GRF correlation 0.895, RMS vs Winter hip
+  6.1/6.4, knee 1.6/2.6, ankle 4.2/4.3 deg (right/left);
+* the same, with a cost on the vertical GRF's shape (30 deg x (1 - its
+  correlation with Winter's), 1,794 more walks; the shipped gains): 40 cycles
+  without a fall, stride-to-stride variability 0.005 deg, zero world torque,
+  peak 1.30 BW, GRF correlation 0.904, RMS vs Winter over cycles 2-20 hip
+  5.9/6.2, knee 1.4/2.5, ankle 4.2/4.2 deg (right/left), HAT 0.10 deg about
+  its 1.1 deg lean. With RK4 at 2.5e-4 s: the same joint figures to 0.04 deg,
+  GRF correlation 0.907.
 
 What is left: the hip's excursion is larger than Winter's (+5.5 deg at heel
 strike, -5 deg at 40-60 %): with the stance hip holding the HAT, the stance
 thigh follows the body's pendular motion instead of its target, and the search
-trades it against the HAT's attitude: weighting the hip 3 times in the cost
-(400 more Nelder-Mead walks) takes it only from 6.1/6.4 to 5.9/6.2 deg.
+trades it against the HAT's attitude: on the gains without the GRF-shape
+term, weighting the hip 3 times in the cost (400 more Nelder-Mead walks) took
+it only from 6.1/6.4 to 5.9/6.2 deg.
 """
 
 from __future__ import annotations
