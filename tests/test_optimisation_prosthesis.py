@@ -193,23 +193,31 @@ def test_a_push_outside_its_range_is_refused_naming_the_field(tmp_path, setting)
         load_job(path)
 
 
-def test_the_pushed_walks_are_walked_at_the_fraction_of_the_jobs_step(tmp_path, monkeypatch):
+def _evaluate_with_stubbed_pushes(tmp_path, monkeypatch, cost: str, simulation: str = "",
+                                  survives=lambda impulse: True):
+    """The tiny job (4 cycles) with these ``[cost]`` lines, each pushed walk answered by a stub that survives
+    (5 strides) or falls (2) as ``survives(impulse)`` says; returns the evaluation and the stub's calls."""
     from amputee_gait.optimisation import prosthesis as design
     from amputee_gait.walking.push import PushOutcome
 
-    job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace(
-        "[simulation]", "[cost]\nrobustness_push_n_s = 10.0\nrobustness_step_fraction = 0.5\n[simulation]\ndt_s = 8e-4")
+    job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace("[simulation]", f"[cost]\n{cost}\n[simulation]{simulation}")
     problem = load_job(_job(tmp_path, job)).problem
-    seen = []
+    calls = []
 
     def pushed(*args):
-        seen.append((args[5], args[-1]))  # impulse, dt_s
-        return PushOutcome(args[5], True, 5, "completed", ""), None
+        calls.append(args)
+        survived = survives(args[5])
+        return PushOutcome(args[5], survived, 5 if survived else 2, "completed", ""), None
 
     monkeypatch.setattr(design, "pushed_walk", pushed)
-    evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
+    return problem.evaluate([(p.low + p.high) / 2 for p in problem.free]), calls
+
+
+def test_the_pushed_walks_are_walked_at_the_fraction_of_the_jobs_step(tmp_path, monkeypatch):
+    evaluation, calls = _evaluate_with_stubbed_pushes(
+        tmp_path, monkeypatch, "robustness_push_n_s = 10.0\nrobustness_step_fraction = 0.5", "\ndt_s = 8e-4")
     assert evaluation.metrics["robustness_penalty_deg"] == 0.0
-    assert seen == [(10.0, 4e-4), (-10.0, 4e-4)]
+    assert [(args[5], args[-1]) for args in calls] == [(10.0, 4e-4), (-10.0, 4e-4)]  # impulse, dt_s
 
 
 def test_the_consistency_term_charges_the_change_of_the_figures_under_rk4(tmp_path):
@@ -257,21 +265,10 @@ def test_a_design_whose_rk4_walk_stops_short_is_charged_that_walks_fall_penalty(
 
 
 def test_the_smaller_pushes_are_the_fraction_of_the_impulse_both_ways(tmp_path, monkeypatch):
-    from amputee_gait.optimisation import prosthesis as design
-    from amputee_gait.walking.push import PushOutcome
-
-    job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace(
-        "[simulation]", "[cost]\nrobustness_push_n_s = 10.0\nrobustness_smaller_push_fraction = 0.4\n[simulation]")
-    problem = load_job(_job(tmp_path, job)).problem
-    seen = []
-
-    def pushed(*args):
-        seen.append(args[5])  # impulse
-        return PushOutcome(args[5], abs(args[5]) > 5.0, 5 if abs(args[5]) > 5.0 else 2, "completed", ""), None
-
-    monkeypatch.setattr(design, "pushed_walk", pushed)
-    evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
-    assert sorted(seen) == pytest.approx([-10.0, -4.0, 4.0, 10.0], rel=1e-12)
+    evaluation, calls = _evaluate_with_stubbed_pushes(
+        tmp_path, monkeypatch, "robustness_push_n_s = 10.0\nrobustness_smaller_push_fraction = 0.4",
+        survives=lambda impulse: abs(impulse) > 5.0)
+    assert sorted(args[5] for args in calls) == pytest.approx([-10.0, -4.0, 4.0, 10.0], rel=1e-12)
     # the two smaller pushes fall after 2 of the 5 strides: each costs 20 deg x 3/5
     assert evaluation.metrics["robustness_penalty_deg"] == pytest.approx(2 * 20.0 * 3 / 5, rel=1e-12)
     assert evaluation.metrics["strides_after_backward_smaller_push"] == 2
