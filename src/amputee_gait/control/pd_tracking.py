@@ -51,8 +51,9 @@ linearly implicit integrator at 2e-3 s), each walk 20 cycles:
   its 1.1 deg lean. With RK4 at 2.5e-4 s: the same joint figures to 0.04 deg,
   GRF correlation 0.907.
 
-What is left: the hip's excursion is larger than Winter's (+5.5 deg at heel
-strike, -5 deg at 40-60 %): with the stance hip holding the HAT, the stance
+What is left: the hip's excursion is larger than Winter's (on the gains
+without the GRF-shape term +5.5 deg at heel strike, -5 deg at 40-60 %; hip RMS
+5.9/6.2 deg on the shipped ones): with the stance hip holding the HAT, the stance
 thigh follows the body's pendular motion instead of its target, and the search
 trades it against the HAT's attitude: on the gains without the GRF-shape
 term, weighting the hip 3 times in the cost (400 more Nelder-Mead walks) took
