@@ -4,8 +4,10 @@
   of the centroidal momentum equals m g plus the push (linear) and the push's
   moment about the whole-body COM, taken at the HAT's COM (angular), at any
   state; the generalised force J_p^T F is thereby checked against Newton-Euler.
-* Bisection on a walk whose survival has a known threshold finds it to within
-  the resolution, and reports a walk that fails unpushed as such.
+* The search on a walk whose survival has a known threshold finds it to within
+  the resolution, reports a walk that fails unpushed as such, and on a walk
+  whose survival is not monotonic reports the first fall's boundary, not a
+  survived push above it.
 * A pushed walk takes the push during the stance it is aimed at, and only then.
 """
 
@@ -66,8 +68,8 @@ def test_the_push_obeys_newton_euler_about_the_com(gm, seed):
     assert not tau.any()
 
 
-def test_bisection_finds_a_known_threshold():
-    settings = PushTestSettings(max_impulse_n_s=40.0, resolution_n_s=0.25)
+def test_the_search_finds_a_known_threshold():
+    settings = PushTestSettings(max_impulse_n_s=40.0, scan_step_n_s=2.0, resolution_n_s=0.25)
     threshold = {1.0: 17.3, -1.0: 6.1}
 
     def walk_for(sign):
@@ -77,10 +79,29 @@ def test_bisection_finds_a_known_threshold():
         largest, tried = largest_survived_push(walk_for(sign), sign, settings)
         assert value - settings.resolution_n_s <= largest <= value
         assert all(math.copysign(1.0, t.impulse_n_s) == sign for t in tried[1:])
-    strong, _ = largest_survived_push(lambda i: PushOutcome(i, True, 5, "completed", ""), 1.0, settings)
-    assert strong == settings.max_impulse_n_s
+        # the scan's steps up to the first fall, then the bisection of that step
+        scanned = [abs(t.impulse_n_s) for t in tried[1:math.ceil(value / 2.0) + 1]]
+        assert scanned == [2.0 * i for i in range(1, math.ceil(value / 2.0) + 1)]
+    strong, tried = largest_survived_push(lambda i: PushOutcome(i, True, 5, "completed", ""), 1.0, settings)
+    assert strong == settings.max_impulse_n_s and len(tried) == 1 + 20
     none, tried = largest_survived_push(lambda i: PushOutcome(i, False, 0, "fell", "x"), 1.0, settings)
     assert none is None and len(tried) == 1
+
+
+def test_a_fall_below_a_survived_push_bounds_the_figure():
+    # Survives every push except those between 7.5 and 8.5 N*s, as the shipped friction
+    # design fell after a backward push of 8 N*s and survived 10 and 11.7 N*s. Bisection
+    # over the whole range would have reported about 40.
+    settings = PushTestSettings(max_impulse_n_s=40.0, scan_step_n_s=2.0, resolution_n_s=0.25)
+    largest, tried = largest_survived_push(
+        lambda i: PushOutcome(i, not 7.5 <= abs(i) <= 8.5, 5, "completed", ""), -1.0, settings)
+    assert 7.5 - settings.resolution_n_s <= largest < 7.5
+    assert all(t.survived for t in tried if abs(t.impulse_n_s) <= largest)
+    # a step that steps over the gap misses it: the scan step is the figure's guarantee
+    coarse = PushTestSettings(max_impulse_n_s=40.0, scan_step_n_s=5.0, resolution_n_s=0.25)
+    largest, _ = largest_survived_push(lambda i: PushOutcome(i, not 7.5 <= abs(i) <= 8.5, 5, "completed", ""),
+                                       -1.0, coarse)
+    assert largest == 40.0
 
 
 @pytest.mark.parametrize(
@@ -92,6 +113,8 @@ def test_bisection_finds_a_known_threshold():
         ({"strides_after": 0}, "strides_after"),
         ({"mid_stance_fraction": 1.5}, "mid_stance_fraction"),
         ({"resolution_n_s": 150.0}, "resolution_n_s"),
+        ({"scan_step_n_s": 0.0}, "scan_step_n_s"),
+        ({"scan_step_n_s": 120.0}, "scan_step_n_s"),
     ],
 )
 def test_settings_outside_their_physical_range_are_refused(kwargs, field):
@@ -109,7 +132,8 @@ def test_a_push_longer_than_the_walk_after_it_is_refused_in_one_line(tmp_path, c
 
 def test_the_push_command_reports_each_walk_and_says_the_push_is_a_world_force(tmp_path, capsys):
     out = tmp_path / "push"
-    assert main(["push", "--out", str(out), "--max-impulse-n-s", "4", "--resolution-n-s", "3", "--quiet"]) == 0
+    assert main(["push", "--out", str(out), "--max-impulse-n-s", "4", "--scan-step-n-s", "4", "--resolution-n-s", "3",
+                 "--quiet"]) == 0
     printed = capsys.readouterr().out
     document = json.loads((out / "push.json").read_text())
     assert PUSH_NOTE in printed and document["note"] == PUSH_NOTE

@@ -98,8 +98,10 @@ def _add_push(sub) -> None:
     p.add_argument("--duration-s", type=positive_float, default=0.1, help="how long the push acts, s (default 0.1)")
     p.add_argument("--max-impulse-n-s", type=positive_float, default=100.0,
                    help="largest impulse tried, N*s (default 100)")
+    p.add_argument("--scan-step-n-s", type=positive_float, default=2.0,
+                   help="impulses are tried upwards in these steps until the first fall, N*s (default 2)")
     p.add_argument("--resolution-n-s", type=positive_float, default=0.5,
-                   help="bisection resolution, N*s (default 0.5)")
+                   help="resolution of the bisection of the step that fell, N*s (default 0.5)")
     p.add_argument("--strides-after", type=positive_int, default=5,
                    help="strides the walk must complete after the push (default 5)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -192,7 +194,8 @@ def _run_push(args) -> int:
     from .walking.push_study import format_push_study, run_push_study
 
     settings = PushTestSettings(duration_s=args.duration_s, max_impulse_n_s=args.max_impulse_n_s,
-                                resolution_n_s=args.resolution_n_s, strides_after=args.strides_after)
+                                scan_step_n_s=args.scan_step_n_s, resolution_n_s=args.resolution_n_s,
+                                strides_after=args.strides_after)
     document = run_push_study(args.out, settings, normal_gains=args.gains, prostheses=args.prosthesis,
                               show_progress=not args.quiet)
     print(format_push_study(document))

@@ -10,11 +10,16 @@ the HAT's COM, which moves with the planar root only: F on ``root_x`` and
 F r_z on ``root_pitch`` (r the COM's offset from the pitch axis, world frame).
 
 The walk survives a push if it does not fall and completes ``strides_after``
-more right strides after the push ends. The largest impulse F x duration it
-survives is found by bisection between 0 and ``max_impulse_n_s`` to within
-``resolution_n_s``, forward and backward separately. Bisection assumes that
-a walk surviving a push survives every smaller one; it reports the boundary
-it finds, not a proof that no larger push is survivable.
+more right strides after the push ends. The figure reported, forward and
+backward separately, is the largest impulse F x duration below which every
+push tried was survived: impulses are tried upwards in steps of
+``scan_step_n_s`` up to ``max_impulse_n_s`` until the first fall, then the
+bracket between the last survived step and that fall is bisected to within
+``resolution_n_s``. Why not bisection over the whole range: survival is not
+monotonic in the impulse. The shipped friction design survives backward pushes
+of 10 and 11.7 N*s and falls after one of 8 N*s; bisection from 100 N*s reported
+11.7, a robustness the walk does not have. Within one scan step the bisection
+still assumes monotonic survival; a smaller step narrows that.
 """
 
 from __future__ import annotations
@@ -48,7 +53,8 @@ class PushTestSettings:
         mid_stance_fraction: push start after the right heel strike, fraction of the reference cycle.
         strides_after: right strides the walk must complete after the push.
         max_impulse_n_s: largest impulse tried, N*s.
-        resolution_n_s: bisection stops when the bracket is this narrow, N*s.
+        scan_step_n_s: impulses are tried upwards in these steps until the first fall, N*s.
+        resolution_n_s: bisection of the step that fell stops when the bracket is this narrow, N*s.
     """
 
     duration_s: float = 0.1
@@ -56,10 +62,11 @@ class PushTestSettings:
     mid_stance_fraction: float = 0.3
     strides_after: int = 5
     max_impulse_n_s: float = 100.0
+    scan_step_n_s: float = 2.0
     resolution_n_s: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("duration_s", "max_impulse_n_s", "resolution_n_s"):
+        for name in ("duration_s", "max_impulse_n_s", "scan_step_n_s", "resolution_n_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ConfigError(f"push test {name} = {value!r}: expected a finite number > 0")
@@ -71,6 +78,9 @@ class PushTestSettings:
             raise ConfigError(f"push test mid_stance_fraction = {self.mid_stance_fraction!r}: expected 0 <= f < 1")
         if self.resolution_n_s >= self.max_impulse_n_s:
             raise ConfigError(f"push test resolution_n_s = {self.resolution_n_s}: expected less than"
+                              f" max_impulse_n_s = {self.max_impulse_n_s}")
+        if self.scan_step_n_s > self.max_impulse_n_s:
+            raise ConfigError(f"push test scan_step_n_s = {self.scan_step_n_s}: expected at most"
                               f" max_impulse_n_s = {self.max_impulse_n_s}")
 
     def check_fits(self, cycle_s: float) -> None:
@@ -169,19 +179,29 @@ def pushed_walk(
 def largest_survived_push(
     walk: Callable[[float], PushOutcome], direction: float, settings: PushTestSettings
 ) -> tuple[float | None, list[PushOutcome]]:
-    """Bisection on the impulse magnitude for one direction (+1 forward, -1 backward).
+    """The largest impulse below which every push tried was survived, for one direction (+1 forward, -1 backward).
+
+    A scan upwards in steps of ``settings.scan_step_n_s`` until the first fall, then
+    bisection between the last survived step and that fall (see the module docstring).
 
     Returns:
-        (the largest impulse survived, N*s, or None if the walk fails even unpushed;
+        (that impulse, N*s, or None if the walk fails even unpushed;
         every pushed walk tried, in order).
     """
     tried = [walk(0.0)]
     if not tried[0].survived:
         return None, tried
-    low, high = 0.0, settings.max_impulse_n_s
-    tried.append(walk(direction * high))
-    if tried[-1].survived:
-        return high, tried
+    low, high = 0.0, None
+    steps = math.ceil(settings.max_impulse_n_s / settings.scan_step_n_s - 1e-9)
+    for i in range(1, steps + 1):
+        impulse = min(i * settings.scan_step_n_s, settings.max_impulse_n_s)
+        tried.append(walk(direction * impulse))
+        if not tried[-1].survived:
+            high = impulse
+            break
+        low = impulse
+    if high is None:
+        return low, tried
     while high - low > settings.resolution_n_s:
         middle = 0.5 * (low + high)
         tried.append(walk(direction * middle))

@@ -90,7 +90,8 @@ def format_push_study(document: dict) -> str:
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)) for row in rows]
     lines.insert(1, "-" * len(lines[0]))
-    lines.append(f"(largest impulse survived with {settings['strides_after']} more strides, a horizontal force"
-                 f" on the HAT for {settings['duration_s']} s at right mid-stance, to within"
-                 f" {settings['resolution_n_s']} N*s; {PUSH_NOTE})")
+    lines.append(f"(largest impulse below which every push tried, upwards in steps of {settings['scan_step_n_s']}"
+                 f" N*s, was survived with {settings['strides_after']} more strides, to within"
+                 f" {settings['resolution_n_s']} N*s: a horizontal force on the HAT for {settings['duration_s']} s"
+                 f" at right mid-stance; {PUSH_NOTE})")
     return "\n".join(lines)
