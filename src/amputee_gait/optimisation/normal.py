@@ -14,7 +14,8 @@ Job sections::
     [simulation]
     cycles = 6                 # gait cycles simulated; the first is not scored
     integrator = "linearly_implicit"   # or "rk4"; see integration_settings.py
-    dt_s = 2e-3                # step, s (default: the integrator's largest tested step)
+    dt_s = 2e-3                # step, s (default: the integrator's largest tested step, shortened for a
+                               # body shorter than the reference subject: walk.default_walk_step_s)
 
 The cost runs :func:`~amputee_gait.walking.walk.simulate_walk` and scores it with
 :func:`~.walk_cost.walk_cost`; the best parameters are written as ``gains.json``
@@ -38,7 +39,7 @@ from ..errors import AmputeeGaitError, ConfigError
 from ..gait.reference import SHIPPED as SHIPPED_REFERENCES
 from ..gait.reference import GaitReference, load_reference
 from ..model.gait_model import GaitModel, load_model, shipped_models
-from ..walking.walk import played_cycle_s, simulate_walk, walk_options
+from ..walking.walk import default_walk_step_s, played_cycle_s, simulate_walk, walk_options
 from .gain_parameters import GainParameterisation, parse_gain_parameters
 from .integration_settings import parse_integration
 from .job_inputs import model_file, reference_file
@@ -124,13 +125,14 @@ def parse_problem(root: Table, base_dir: Path) -> NormalGaitProblem:
     section.finish()
     # Load now: a bad model or reference is reported before any evaluation, naming the file.
     try:
-        _load(model, reference)
+        gait_model, _ = _load(model, reference)
     except AmputeeGaitError as exc:
         raise ConfigError(f"{root.source}: model: {exc}") from None
     parameterisation = parse_gain_parameters(root.table("parameters", required=True))
     weights = parse_walk_cost(root.table("cost"))
     simulation = root.table("simulation")
     cycles = simulation.integer("cycles", NormalGaitProblem.cycles, minimum=2)
-    integrator, dt_s = parse_integration(simulation, LINEARLY_IMPLICIT)
+    integrator, dt_s = parse_integration(simulation, LINEARLY_IMPLICIT,
+                                         lambda name: default_walk_step_s(name, gait_model.body))
     simulation.finish()
     return NormalGaitProblem(model, reference, parameterisation, weights, cycles, dt_s, integrator)

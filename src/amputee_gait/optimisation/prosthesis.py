@@ -25,7 +25,7 @@ Job sections::
     [simulation]
     cycles = 6
     integrator = "linearly_implicit"   # default (prosthesis_walk.DEFAULT_INTEGRATOR); see integration_settings.py
-    dt_s = 1e-3                        # default: prosthesis_walk.default_step_s(integrator)
+    dt_s = 1e-3                        # default: prosthesis_walk.default_step_s(integrator, the model's body)
 
 The cost is the paper's metric: the mean absolute difference of the prosthetic
 knee flexion and ankle angle from the normal reference over the gait cycle (the
@@ -319,7 +319,7 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
     intact = section.string("intact", "pd", choices=INTACT_MODES)
     section.finish()
     try:
-        _load(model, reference)
+        gait_model, _, _ = _load(model, reference)
         load_gains(DEFAULT_GAINS if normal_gains == "default" else Path(normal_gains))
     except AmputeeGaitError as exc:
         raise ConfigError(f"{root.source}: model: {exc}") from None
@@ -378,7 +378,8 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         raise ConfigError(f"{root.source}: cost: knee_weight and ankle_weight are both 0")
     simulation = root.table("simulation")
     cycles = simulation.integer("cycles", ProsthesisDesignProblem.cycles, minimum=2)
-    integrator, dt_s = parse_integration(simulation, DEFAULT_INTEGRATOR, default_step_s)
+    integrator, dt_s = parse_integration(simulation, DEFAULT_INTEGRATOR,
+                                         lambda name: default_step_s(name, gait_model.body))
     simulation.finish()
     return ProsthesisDesignProblem(model, reference, normal_gains, intact, tuple(fixed.items()), free, weights,
                                    cycles, dt_s, integrator)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..body_scaling import BodyScale
 from ..control.amputee import AmputeeController, TorqueProfile
 from ..control.body_scaling import DIMENSIONLESS, FORM_KEY, PROSTHESIS_FILE_FORM, file_values, prosthesis_unit
 from ..control.gains_file import DEFAULT_GAINS, load_gains
@@ -49,9 +50,14 @@ DEFAULT_INTEGRATOR = LINEARLY_IMPLICIT
 _DEFAULT_STEP_S = {LINEARLY_IMPLICIT: 1e-3, RK4: LARGEST_TESTED_STEP_S[RK4]}
 
 
-def default_step_s(integrator: str) -> float:
-    """The amputee walk's step with ``integrator`` unless one is asked for, s."""
-    return _DEFAULT_STEP_S[integrator]
+def default_step_s(integrator: str, body: BodyScale = REFERENCE_BODY) -> float:
+    """The amputee walk's step with ``integrator`` unless one is asked for, s.
+
+    Shortened for a body shorter than the reference subject's by its time unit
+    sqrt(L/g), as the normal walk's is (:func:`~.walk.walk_options`): the step was
+    tested on the reference subject.
+    """
+    return _DEFAULT_STEP_S[integrator] * min(1.0, body.ratio("s", REFERENCE_BODY))
 
 
 @dataclass
@@ -124,7 +130,7 @@ def simulate_prosthesis(
     normal = load_gains(Path(normal_gains) if normal_gains is not None else DEFAULT_GAINS)
     controller = amputee_controller(gait_model, side, reference, prosthesis, normal_gains, intact, integrator)
     options = walk_options(cycles, played_cycle_s(gait_model, reference, normal),
-                           default_step_s(integrator) if dt_s is None else dt_s, integrator)
+                           default_step_s(integrator, gait_model.body) if dt_s is None else dt_s, integrator)
     result = simulate_with_controller(gait_model, reference, controller, normal.hat_pitch_target_rad, options,
                                       progress=progress, joints_at_rest=prosthetic_start(prosthesis, side))
     metrics = compute_metrics(result, reference.for_body(gait_model.body), gait_model.total_mass_kg)

@@ -58,7 +58,7 @@ def run_push_study(
                 "hat_mode": normal.hat_mode,
                 **push_test(prosthetic_model, reference, make, normal.hat_pitch_target_rad, cycle_s, settings,
                             PROSTHESIS_INTEGRATOR, prosthetic_start(prosthesis, side),
-                            default_step_s(PROSTHESIS_INTEGRATOR)),
+                            default_step_s(PROSTHESIS_INTEGRATOR, prosthetic_model.body)),
             }
             tick(2 + i)
     document = {

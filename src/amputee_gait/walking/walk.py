@@ -45,6 +45,11 @@ def played_cycle_s(gait_model: GaitModel, reference: GaitReference, parameters: 
     return reference.for_body(gait_model.body).cycle_s
 
 
+def default_walk_step_s(integrator: str, body: BodyScale = REFERENCE_BODY) -> float:
+    """The normal walk's step with ``integrator`` unless one is asked for, s (see :func:`walk_options`)."""
+    return LARGEST_TESTED_STEP_S[integrator] * min(1.0, body.ratio("s", REFERENCE_BODY))
+
+
 def walk_options(
     cycles: int, cycle_s: float, dt_s: float | None = None, integrator: str = LINEARLY_IMPLICIT,
     body: BodyScale = REFERENCE_BODY,
@@ -61,7 +66,7 @@ def walk_options(
     figures at 2e-3 s).
     """
     if dt_s is None:
-        dt_s = LARGEST_TESTED_STEP_S[integrator] * min(1.0, body.ratio("s", REFERENCE_BODY))
+        dt_s = default_walk_step_s(integrator, body)
     return SimulationOptions(
         integrator=integrator,
         dt_s=dt_s,
