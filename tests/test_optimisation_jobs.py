@@ -78,6 +78,16 @@ def test_a_tied_parameter_sets_both_sides_and_the_rest_comes_from_fixed_or_defau
     assert weights["right_hip"] == 1.0
 
 
+def test_the_push_off_slots_set_the_ankle_feedforward(tmp_path):
+    text = BASE.replace("swing_extra_knee_rad = { low = 0.0, high = 0.5 }",
+                        "ankle_push_off_nm = { low = 0.0, high = 150.0 }\n"
+                        "ankle_push_off_end = { low = 0.45, high = 0.65 }").replace(
+        "k_hip = 1500.0", "k_hip = 1500.0\nankle_push_off_start = 0.3")
+    params = load_job(write(tmp_path, text)).problem.parameterisation.controller_parameters([1234.0, 55.0, 80.0, 0.6])
+    assert params.ankle_push_off_nm == 80.0 and params.ankle_push_off_window == (0.3, 0.6)
+    assert PDTrackingParameters().ankle_push_off_nm == 0.0  # off unless a job or a gains file sets it
+
+
 def test_the_job_hash_ignores_comments_and_the_output_folder_but_not_a_value(tmp_path):
     base = load_job(write(tmp_path, BASE)).sha256
     assert load_job(write(tmp_path, "# a comment\n" + BASE.replace('"out"', '"elsewhere"'))).sha256 == base
@@ -116,6 +126,10 @@ def test_the_job_hash_ignores_comments_and_the_output_folder_but_not_a_value(tmp
         ("cycles = 3", "cycles = 3\nduration_s = 9.0", "simulation.duration_s"),
         ('name = "normal"', 'name = "no_such_model.urdf"', "model"),
         ('folder = "out"', "folder = 3", "output.folder"),
+        ("swing_extra_knee_rad = { low = 0.0, high = 0.5 }",
+         "ankle_push_off_start = { low = 0.2, high = 0.5 }\nankle_push_off_end = { low = 0.45, high = 0.65 }",
+         "parameters: ankle_push_off_start"),
+        ("k_hip = 1500.0", "k_hip = 1500.0\nankle_push_off_nm = -3.0", "parameters.fixed.ankle_push_off_nm"),
     ],
 )
 def test_a_bad_job_is_refused_naming_the_file_and_the_key(tmp_path, old, new, key):

@@ -78,6 +78,42 @@ def test_swing_bump_is_smooth_and_its_rate_is_the_target_derivative(gm, ref):
         assert rate == pytest.approx(slope, rel=1e-5, abs=1e-6)
 
 
+def test_the_ankle_push_off_is_a_sin2_bump_of_torque_over_its_window_of_each_legs_cycle(gm, ref):
+    peak, window = 70.0, (0.3, 0.58)
+    base = PDTrackingParameters(gains=PDGains(K, C), phase_reset=False)
+    pushed = PDTrackingParameters(gains=PDGains(K, C), phase_reset=False, ankle_push_off_nm=peak,
+                                  ankle_push_off_window=window)
+    q, v = _random_state(gm, 4)
+    for t in np.linspace(0.0, ref.cycle_s, 23, endpoint=False):
+        _, tau = _torques(gm, ref, base, t, q, v)
+        controller, tau_pushed = _torques(gm, ref, pushed, t, q, v)
+        for k, side in enumerate(("right", "left")):
+            phase = (t / ref.cycle_s + 0.5 * k) % 1.0
+            inside = window[0] < phase < window[1]
+            bump = math.sin(math.pi * (phase - window[0]) / (window[1] - window[0])) ** 2 if inside else 0.0
+            ankle = gm.q_index(f"{side}_ankle")
+            assert tau_pushed[ankle] - tau[ankle] == pytest.approx(-peak * bump, abs=1e-9)  # plantarflexing
+        others = [i for i in range(gm.model.nv) if i not in (gm.q_index("right_ankle"), gm.q_index("left_ankle"))]
+        np.testing.assert_array_equal(tau_pushed[others], tau[others])
+        # a feedforward: it adds nothing to the damping the linearly implicit step takes implicitly
+        damping, damping_pushed = np.zeros((gm.model.nv,) * 2), np.zeros((gm.model.nv,) * 2)
+        _torques(gm, ref, base, t, q, v)[0].damping(t, q, v, damping)
+        controller.damping(t, q, v, damping_pushed)
+        np.testing.assert_array_equal(damping_pushed, damping)
+    # Its peak, at the window's middle.
+    t_mid = 0.5 * sum(window) * ref.cycle_s
+    assert _torques(gm, ref, base, t_mid, q, v)[1][gm.q_index("right_ankle")] - _torques(
+        gm, ref, pushed, t_mid, q, v)[1][gm.q_index("right_ankle")] == pytest.approx(peak, rel=1e-12)
+    # Only on the ankles asked for (an amputee's prosthetic ankle is passive).
+    one_side = PDTrackingController(gm, ref, pushed, push_off_sides=("left",))
+    one_side.reset(0.0)
+    out = np.zeros(gm.model.nv)
+    one_side.update(t_mid, q, v, np.zeros((2, 2)), [])
+    one_side.torques(t_mid, q, v, out)
+    assert out[gm.q_index("right_ankle")] == pytest.approx(_torques(gm, ref, base, t_mid, q, v)[1][gm.q_index("right_ankle")],
+                                                          rel=1e-12)
+
+
 def test_stance_hip_mode_holds_the_hat_through_the_loaded_hips(gm, ref):
     residual = PDTrackingParameters(gains=PDGains(K, C), phase_reset=False)
     stance = PDTrackingParameters(gains=PDGains(K, C), phase_reset=False, hat_mode="stance_hip")
@@ -109,7 +145,9 @@ def test_phase_resets_at_heel_strike(gm, ref):
 
 @pytest.mark.parametrize(
     "kwargs, key",
-    [({"hat_mode": "hands"}, "hat_mode"), ({"swing_extra_rad": (0.1, 0.2)}, "swing_extra_rad"), ({"cycle_s": 0.0}, "cycle_s")],
+    [({"hat_mode": "hands"}, "hat_mode"), ({"swing_extra_rad": (0.1, 0.2)}, "swing_extra_rad"), ({"cycle_s": 0.0}, "cycle_s"),
+     ({"ankle_push_off_nm": -5.0}, "ankle_push_off_nm"), ({"ankle_push_off_window": (0.5, 0.4)}, "ankle_push_off_window"),
+     ({"ankle_push_off_window": (0.3, 1.2)}, "ankle_push_off_window")],
 )
 def test_bad_parameters_are_refused(kwargs, key):
     with pytest.raises(ConfigError, match=key):

@@ -274,6 +274,38 @@ def test_the_adapted_hip_gains_are_the_torques_the_prosthetic_hip_gets(prostheti
     assert torques[1][other] == torques[0][other]
 
 
+@pytest.mark.parametrize("intact", ["pd", "replay"])
+def test_the_push_off_torque_drives_the_sound_ankle_only_and_never_the_prosthetic_one(prosthetic, intact):
+    from dataclasses import replace
+
+    from amputee_gait.control.amputee import TorqueProfile
+
+    gm, side = prosthetic
+    sound = "left" if side == "right" else "right"
+    reference = load_reference()
+    plain = replace(load_gains(), ankle_push_off_nm=0.0)
+    pushed = replace(plain, ankle_push_off_nm=80.0, ankle_push_off_window=(0.3, 0.6))
+    profile = TorqueProfile(np.linspace(0.0, 1.0, 101), {f"{s}_{j}": np.zeros(101) for s in ("right", "left")
+                                                         for j in ("hip", "knee", "ankle")}, 1.1)
+    q, v = initial_state(gm, reference)
+    phase = 0.95  # the sound leg at 45 % of its own cycle, inside the window; the prosthetic one at 95 %
+    outs = []
+    for normal in (plain, pushed):
+        controller = AmputeeController(gm, reference, normal, ProsthesisParameters(), side=side, intact=intact,
+                                       torque_profile=profile)
+        controller.reset(phase)
+        controller.update(0.0, q, v, np.zeros((2, 3)), [])
+        out = np.zeros(gm.model.nv)
+        controller.torques(0.0, q, v, out)
+        outs.append(out)
+    prosthetic_ankle, sound_ankle = gm.q_index(f"{side}_ankle"), gm.q_index(f"{sound}_ankle")
+    assert outs[1][prosthetic_ankle] == outs[0][prosthetic_ankle]
+    bump = math.sin(math.pi * (0.45 - 0.3) / 0.3) ** 2
+    # PD on the sound ankle gets the push-off; replayed torques already contain the normal walk's, so no more
+    expected = -80.0 * bump if intact == "pd" else 0.0
+    assert outs[1][sound_ankle] - outs[0][sound_ankle] == pytest.approx(expected, abs=1e-9)
+
+
 def test_a_passive_knee_starts_on_its_stop_at_rest_and_the_stance_foot_stays_still(prosthetic):
     gm, side = prosthetic
     reference = load_reference()

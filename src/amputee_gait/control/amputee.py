@@ -4,7 +4,8 @@ The intact joints (both hips, the sound knee and ankle) and the HAT are driven
 as in the normal walk, in one of two ways (``intact``):
 
 * ``"pd"``: the same eq. 4 PD law with the normal walk's gains, the prosthetic
-  knee and ankle actuators removed (their gains set to zero);
+  knee and ankle actuators removed (their gains set to zero, and no push-off
+  torque on the prosthetic ankle);
 * ``"replay"``: the torques recorded in the normal simulation, averaged over its
   strides and replayed as a function of gait phase (the paper applies "the joint
   driving torques obtained during simulation of the normal human gait"). The
@@ -31,7 +32,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..conventions import LEG_JOINTS
+from ..conventions import LEG_JOINTS, SIDES
 from ..dynamics.events import GaitEvent
 from ..errors import ConfigError
 from ..gait.reference import GaitReference
@@ -114,7 +115,8 @@ class AmputeeController:
         normal_parameters = adapted(normal_parameters, prosthesis, side)
         if intact == "pd":
             self._tracking = PDTrackingController(
-                gait_model, reference, without_prosthetic_actuators(normal_parameters, side)
+                gait_model, reference, without_prosthetic_actuators(normal_parameters, side),
+                push_off_sides=tuple(s for s in SIDES if s != side),
             )
         else:
             # Only the HAT's attitude PD remains; the legs' torques are replayed.
@@ -122,7 +124,8 @@ class AmputeeController:
                 (0.0,) * 6 + normal_parameters.gains.stiffness_nm_per_rad[6:],
                 (0.0,) * 6 + normal_parameters.gains.damping_nm_s_per_rad[6:],
             )
-            self._tracking = PDTrackingController(gait_model, reference, replace(normal_parameters, gains=zero_legs))
+            self._tracking = PDTrackingController(gait_model, reference, replace(normal_parameters, gains=zero_legs),
+                                                  push_off_sides=())  # the replayed torques include it
             self._profile = torque_profile
             prosthetic = {f"{side}_knee", f"{side}_ankle"}
             sound = [j for j in LEG_JOINTS if j not in prosthetic]

@@ -43,6 +43,11 @@ CONTROLLER_FIELDS = (
           "ankle (SIMBICON's c_d)", unit="rad/m", minimum=-5.0, maximum=5.0, required=False, default=0.0),
     Field("cycle_s", "gait cycle the targets are played at (null: the reference's own)", unit="s",
           minimum=0.3, maximum=5.0, nullable=True),
+    Field("ankle_push_off_nm", "peak of a feedforward plantarflexing torque on each ankle (a sin^2 bump over "
+          "ankle_push_off_window of its leg's cycle; 0: eq. 4 alone)", unit="N*m", minimum=0.0, maximum=300.0,
+          required=False, default=0.0),
+    Field("ankle_push_off_window", "(start, end) of the push-off torque, fractions of the leg's own cycle",
+          minimum=0.0, maximum=1.0, length=2, required=False, default=(0.3, 0.6)),
 )
 
 PROSTHESIS_FIELDS = (

@@ -20,6 +20,11 @@ documented parameters of :class:`PDTrackingParameters`:
   ``balance_position_gain`` x (COM x - stance ankle x), faded in over the same
   swing window, so a walk that speeds up, or whose body has moved ahead of its
   stance foot, takes a longer step (SIMBICON's c_v and c_d, Yin et al. 2007);
+* **ankle push-off** (optional): a feedforward plantarflexing torque on each
+  ankle, ``ankle_push_off_nm`` x a sin^2 bump over ``ankle_push_off_window`` of
+  its leg's own cycle, added to eq. 4's torque: the stance ankle's push-off
+  torque is the largest a leg joint carries, and a PD law alone supplies it
+  only through its tracking error (torque over stiffness, degrees of it);
 * **HAT attitude**: ``hat_mode="residual"`` applies the HAT's PD torque from the
   world on ``root_pitch`` (a residual actuator, like OpenSim's residuals: not
   physically available to a person, so its RMS is reported by every summary);
@@ -91,6 +96,8 @@ _P = vector_layout(
     "PDTrackingLayout",
     t0=1, phase0=1, cycle=1, hat_target=1, mode=1,
     extra=len(JOINT_KINDS),  # hip, knee, ankle swing bumps (rad)
+    push_off=len(SIDES),  # right, left ankle push-off peak (N*m, plantarflexing); 0 on a passive ankle
+    push_window=2,  # its (start, end), fractions of the leg's cycle
     balance=len(SIDES),  # right, left balance offsets on the hip target (rad)
     load=len(SIDES),  # right, left share of the vertical load
     k=len(ACTUATED),  # stiffnesses, in ACTUATED order
@@ -167,6 +174,8 @@ class PDTrackingParameters:
         balance_position_gain_rad_per_m: foot-placement gain on the COM's forward distance
             from the stance ankle, rad per m.
         cycle_s: gait cycle the targets are played at, s (None: the reference's own).
+        ankle_push_off_nm: peak of the feedforward plantarflexing torque on each ankle, N*m (0: none).
+        ankle_push_off_window: its (start, end), fractions of the leg's own cycle.
     """
 
     gains: PDGains = field(default_factory=PDGains)
@@ -178,12 +187,18 @@ class PDTrackingParameters:
     balance_nominal_speed_m_s: float = 1.0
     balance_position_gain_rad_per_m: float = 0.0
     cycle_s: float | None = None
+    ankle_push_off_nm: float = 0.0
+    ankle_push_off_window: tuple[float, float] = (0.3, 0.6)
 
     def __post_init__(self) -> None:
         if not isinstance(self.gains, PDGains):
             raise ConfigError(f"controller parameters: gains = {self.gains!r}: expected PDGains")
         check_values({name: getattr(self, name) for name in self.__dataclass_fields__}, CONTROLLER_FIELDS,
                      "controller parameters")
+        start, end = self.ankle_push_off_window
+        if not start < end:
+            raise ConfigError(f"controller parameters: ankle_push_off_window = {self.ankle_push_off_window!r}:"
+                              " expected start < end")
 
     def to_dict(self) -> dict:
         """A JSON-ready dict (the gains file format's ``controller`` section)."""
@@ -215,6 +230,14 @@ def _fourier(coeffs, phase, out_value, out_slope):
             out_slope[r] += 2.0 * math.pi * k * (b * ck - a * sk)
         # Angle addition instead of a sin/cos per harmonic.
         ck, sk = ck * c1 - sk * s1, sk * c1 + ck * s1
+
+
+@numba.njit(cache=True)
+def _window_bump(phase, lo, hi):
+    """sin^2 bump over [lo, hi] of the cycle, zero outside it."""
+    if phase <= lo or phase >= hi:
+        return 0.0
+    return math.sin(math.pi * (phase - lo) / (hi - lo)) ** 2
 
 
 @numba.njit(cache=True)
@@ -257,6 +280,9 @@ def pd_torques(t, q, v, coeffs, params, out):
                 target += params[_P.balance + side] * bump
                 rate += params[_P.balance + side] * bump_slope / cycle
             tau = params[_P.k + k] * (target - q[idx[k]]) + params[_P.c + k] * (rate - v[idx[k]])
+            if j == 2:
+                tau -= params[_P.push_off + side] * _window_bump(phase, params[_P.push_window],
+                                                                 params[_P.push_window + 1])
             out[idx[k]] = tau
             if j == 0:
                 hip_sum += tau
@@ -303,7 +329,9 @@ class PDTrackingController:
     controller plays them scaled to ``gait_model``'s body (:mod:`.body_scaling`).
     """
 
-    def __init__(self, gait_model: GaitModel, reference: GaitReference, parameters: PDTrackingParameters):
+    def __init__(self, gait_model: GaitModel, reference: GaitReference, parameters: PDTrackingParameters,
+                 push_off_sides: tuple[str, ...] = SIDES):
+        """``push_off_sides``: the ankles that get the push-off torque (not a passive prosthetic one)."""
         parameters = for_body(parameters, CONTROLLER_FIELDS, gait_model.body)
         reference = reference.for_body(gait_model.body)
         self.parameters = parameters
@@ -323,7 +351,10 @@ class PDTrackingController:
         self._p[_P.cycle] = parameters.cycle_s or reference.cycle_s
         self._p[_P.hat_target] = parameters.hat_pitch_target_rad
         self._p[_P.mode] = HAT_MODES.index(parameters.hat_mode)
-        self._p[_P.extra : _P.balance] = parameters.swing_extra_rad
+        self._p[_P.extra : _P.push_off] = parameters.swing_extra_rad
+        self._p[_P.push_off : _P.push_window] = [parameters.ankle_push_off_nm if side in push_off_sides else 0.0
+                                                 for side in SIDES]
+        self._p[_P.push_window : _P.balance] = parameters.ankle_push_off_window
         self._placements = placements_view(self._data)
         self._b = np.zeros(_B.size)
         self._b[_B.stance_hip] = parameters.hat_mode == "stance_hip"

@@ -8,7 +8,9 @@ Each number of :class:`PDTrackingParameters` has a name ("slot"):
 * ``swing_extra_hip_rad``, ``swing_extra_knee_rad``, ``swing_extra_ankle_rad``:
   peaks of the swing-clearance bump, rad;
 * ``hat_pitch_target_rad``, ``balance_velocity_gain_rad_s_per_m``,
-  ``balance_nominal_speed_m_s``, ``balance_position_gain_rad_per_m``, ``cycle_s``: as in :class:`PDTrackingParameters`.
+  ``balance_nominal_speed_m_s``, ``balance_position_gain_rad_per_m``, ``cycle_s``,
+  ``ankle_push_off_nm``: as in :class:`PDTrackingParameters`;
+* ``ankle_push_off_start``, ``ankle_push_off_end``: its ``ankle_push_off_window``.
 
 A tied name sets both sides at once: ``k_hip`` sets ``k_right_hip`` and
 ``k_left_hip`` (likewise ``k_knee``, ``k_ankle``, ``c_hip``, ``c_knee``, ``c_ankle``).
@@ -34,7 +36,7 @@ from .toml_tables import Table
 SCALAR_SLOTS = (
     "swing_extra_hip_rad", "swing_extra_knee_rad", "swing_extra_ankle_rad",
     "hat_pitch_target_rad", "balance_velocity_gain_rad_s_per_m", "balance_nominal_speed_m_s",
-    "balance_position_gain_rad_per_m", "cycle_s",
+    "balance_position_gain_rad_per_m", "cycle_s", "ankle_push_off_nm", "ankle_push_off_start", "ankle_push_off_end",
 )
 SLOTS = tuple(f"{g}_{joint}" for g in "kc" for joint in ACTUATED) + SCALAR_SLOTS
 TIES = {f"{g}_{kind}": (f"{g}_right_{kind}", f"{g}_left_{kind}") for g in "kc" for kind in JOINT_KINDS}
@@ -46,6 +48,8 @@ def field_of(slot: str) -> Field:
     """The declared field (its unit and range) whose value, or list entry, a slot sets."""
     if slot.startswith("swing_extra_"):
         return _CONTROLLER["swing_extra_rad"].element()
+    if slot.startswith("ankle_push_off_") and slot != "ankle_push_off_nm":
+        return _CONTROLLER["ankle_push_off_window"].element()
     if slot in _CONTROLLER:
         return _CONTROLLER[slot]
     return GAINS_FIELDS[0 if slot.startswith("k_") else 1].element()
@@ -70,6 +74,8 @@ def _default_slots() -> dict[str, float]:
         values[name] = getattr(d, name)
     if d.cycle_s is not None:
         values["cycle_s"] = d.cycle_s
+    values["ankle_push_off_nm"] = d.ankle_push_off_nm
+    values["ankle_push_off_start"], values["ankle_push_off_end"] = d.ankle_push_off_window
     return values
 
 
@@ -106,6 +112,8 @@ class GainParameterisation:
             balance_nominal_speed_m_s=values["balance_nominal_speed_m_s"],
             balance_position_gain_rad_per_m=values["balance_position_gain_rad_per_m"],
             cycle_s=values.get("cycle_s"),
+            ankle_push_off_nm=values["ankle_push_off_nm"],
+            ankle_push_off_window=(values["ankle_push_off_start"], values["ankle_push_off_end"]),
         )
 
     def to_dict(self) -> dict:
@@ -145,6 +153,13 @@ def parse_gain_parameters(table: Table) -> GainParameterisation:
         hat_mode=hat_mode,
         phase_reset=phase_reset,
     )
+    # Every point of the box must have a push-off window that opens before it closes.
+    bounds = {p.name: (p.low, p.high) for p in free}
+    latest_start = bounds.get("ankle_push_off_start", (values.get("ankle_push_off_start"),) * 2)[1]
+    earliest_end = bounds.get("ankle_push_off_end", (values.get("ankle_push_off_end"),) * 2)[0]
+    if latest_start >= earliest_end:
+        raise ConfigError(f"{table.source}: parameters: ankle_push_off_start can reach {latest_start}, not before"
+                          f" ankle_push_off_end's {earliest_end}: make the start's range end before the end's begins")
     # The controller's own checks (gains >= 0, cycle_s in range) at both corners of the box.
     for corner in ("low", "high"):
         try:
