@@ -232,3 +232,86 @@ def test_the_grf_shape_term_adds_its_weight_times_one_minus_the_grf_correlation(
     c, _ = walk_cost(standing, reference, plain, *args)
     d, _ = walk_cost(standing, reference, replace(plain, grf_shape_weight_deg=30.0), *args)
     assert d - c == pytest.approx(30.0)
+
+
+def _shipped_gains_job(extra_cost: str = "") -> str:
+    gains = load_gains()
+    k, c = gains.gains.stiffness_nm_per_rad, gains.gains.damping_nm_s_per_rad
+    return textwrap.dedent(f"""\
+        kind = "normal"
+        seed = 1
+        [parameters.free]
+        k_knee = {{ low = 500.0, high = 5000.0 }}
+        [parameters.fixed]
+        hat_mode = "stance_hip"
+        k_hip = {k[0]}
+        k_ankle = {k[2]}
+        c_hip = {c[0]}
+        c_knee = {c[1]}
+        c_ankle = {c[2]}
+        k_hat = {k[6]}
+        c_hat = {c[6]}
+        hat_pitch_target_rad = {gains.hat_pitch_target_rad}
+        swing_extra_hip_rad = {gains.swing_extra_rad[0]}
+        swing_extra_knee_rad = {gains.swing_extra_rad[1]}
+        swing_extra_ankle_rad = {gains.swing_extra_rad[2]}
+        balance_velocity_gain_rad_s_per_m = {gains.balance_velocity_gain_rad_s_per_m}
+        balance_nominal_speed_m_s = {gains.balance_nominal_speed_m_s}
+        balance_position_gain_rad_per_m = {gains.balance_position_gain_rad_per_m}
+        cycle_s = {gains.cycle_s}
+        ankle_push_off_nm = {gains.ankle_push_off_nm}
+        ankle_push_off_start = {gains.ankle_push_off_window[0]}
+        ankle_push_off_end = {gains.ankle_push_off_window[1]}
+        [cost]
+        {extra_cost}
+        [simulation]
+        cycles = 3
+        """), k[1]
+
+
+def test_the_consistency_term_charges_the_change_of_the_tracking_at_the_check_step(tmp_path):
+    """Off by default; on, a walk that completes is walked again at consistency_dt_s, and the change of its
+    tracking term costs the weight, as an independent walk at that step measures it."""
+    from amputee_gait.walking.walk import simulate_walk, walk_options
+
+    text, k_knee = _shipped_gains_job()
+    (tmp_path / "a.toml").write_text(text)
+    plain = load_job(tmp_path / "a.toml").problem
+    a = plain.evaluate(np.array([k_knee]))
+    assert a.metrics["fall_penalty_deg"] == 0.0 and "consistency_penalty_deg" not in a.metrics
+    text, _ = _shipped_gains_job("consistency_weight = 3.0\nconsistency_dt_s = 1e-3")
+    (tmp_path / "b.toml").write_text(text)
+    checked = load_job(tmp_path / "b.toml").problem
+    b = checked.evaluate(np.array([k_knee]))
+    parameters = checked.parameterisation.controller_parameters([k_knee])
+    gm, reference = load_model("normal"), load_reference()
+    result = simulate_walk(gm, reference, parameters, walk_options(3, parameters.cycle_s, 1e-3))
+    _, terms = walk_cost(result, reference, checked.weights, gm.total_mass_kg, 3, parameters.cycle_s,
+                         parameters.hat_pitch_target_rad)
+    change = abs(terms["tracking_deg"] - a.metrics["tracking_deg"])
+    assert 1e-4 < change < 0.5  # another step, another walk, the same gait
+    assert b.metrics["consistency_tracking_deg"] == terms["tracking_deg"]
+    assert b.metrics["consistency_penalty_deg"] == pytest.approx(3.0 * change, rel=1e-12)
+    assert b.cost == pytest.approx(a.cost + 3.0 * change, rel=1e-12)
+
+
+def test_a_walk_that_falls_at_the_check_step_is_charged_that_walks_fall_penalty(tmp_path, monkeypatch):
+    from amputee_gait.optimisation import normal
+
+    text, k_knee = _shipped_gains_job("consistency_weight = 3.0")
+    (tmp_path / "job.toml").write_text(text)
+    problem = load_job(tmp_path / "job.toml").problem
+    real = normal.simulate_walk
+    reference = load_reference()
+    fallen = standing_result(0.25 * 3 * reference.cycle_s, "fell")
+
+    def simulate(gait_model, reference, parameters, options):
+        return fallen if options.dt_s == problem.weights.consistency_dt_s else real(gait_model, reference, parameters,
+                                                                                    options)
+
+    monkeypatch.setattr(normal, "simulate_walk", simulate)
+    evaluation = problem.evaluate(np.array([k_knee]))
+    cycle_s = load_gains().cycle_s
+    assert evaluation.metrics["fall_penalty_deg"] == 0.0
+    expected = 100.0 * (1 - fallen.duration_s / (3 * cycle_s))
+    assert evaluation.metrics["consistency_penalty_deg"] == pytest.approx(expected, rel=1e-9)

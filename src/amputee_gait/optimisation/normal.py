@@ -70,6 +70,16 @@ class NormalGaitProblem:
         cycles: gait cycles simulated (the first is not scored).
         dt_s: integration step, s.
         integrator: ``linearly_implicit`` or ``rk4``.
+
+    With ``[cost] consistency_weight`` > 0, a walk that completes its cycles is walked
+    again at ``consistency_dt_s`` with the same integrator, and costs the weight times
+    the change of its tracking term, or that walk's fall penalty. Why: the search
+    exploits the step's error. With the ankle push-off free, Nelder-Mead from a point
+    that walks alike at every step (2e-3, 1e-3, 5e-4 s, and RK4 at 2.5e-4 s) reached
+    gains of cost 3.32 that walk 20 cycles at 2e-3 and 1e-3 s and fall within 2.1 s at
+    5e-4 s and with RK4 at 1.25e-4 and 2.5e-4 s. The check walk is the linearly implicit
+    step's at a quarter of the job's step, four times a walk's cost (RK4 at 2.5e-4 s would
+    be some 35 times).
     """
 
     kind: ClassVar[str] = "normal"
@@ -89,13 +99,20 @@ class NormalGaitProblem:
         gait_model, reference = _load(self.model, self.reference)
         parameters = self.parameterisation.controller_parameters(x)
         cycle_s = played_cycle_s(gait_model, reference, parameters)
-        options = walk_options(self.cycles, cycle_s, self.dt_s, self.integrator)
-        result = simulate_walk(gait_model, reference, parameters, options)
-        cost, terms = walk_cost(
-            result, reference.for_body(gait_model.body), self.weights, gait_model.total_mass_kg, self.cycles, cycle_s,
-            parameters.hat_pitch_target_rad,
-        )
+        cost, terms = self._walk_cost(gait_model, reference, parameters, cycle_s, self.dt_s)
+        if self.weights.consistency_weight > 0.0 and terms["fall_penalty_deg"] == 0.0:
+            _, check = self._walk_cost(gait_model, reference, parameters, cycle_s, self.weights.consistency_dt_s)
+            change = abs(check["tracking_deg"] - terms["tracking_deg"])
+            penalty = check["fall_penalty_deg"] or self.weights.consistency_weight * change
+            terms = {**terms, "consistency_penalty_deg": penalty, "consistency_tracking_deg": check["tracking_deg"]}
+            cost += penalty
         return Evaluation(cost=cost, metrics=terms)
+
+    def _walk_cost(self, gait_model, reference, parameters, cycle_s: float, dt_s: float) -> tuple[float, dict]:
+        options = walk_options(self.cycles, cycle_s, dt_s, self.integrator)
+        result = simulate_walk(gait_model, reference, parameters, options)
+        return walk_cost(result, reference.for_body(gait_model.body), self.weights, gait_model.total_mass_kg,
+                         self.cycles, cycle_s, parameters.hat_pitch_target_rad)
 
     def to_dict(self) -> dict:
         return {
@@ -135,4 +152,7 @@ def parse_problem(root: Table, base_dir: Path) -> NormalGaitProblem:
     integrator, dt_s = parse_integration(simulation, LINEARLY_IMPLICIT,
                                          lambda name: default_walk_step_s(name, gait_model.body))
     simulation.finish()
+    if weights.consistency_weight > 0.0 and weights.consistency_dt_s > LARGEST_TESTED_STEP_S[integrator]:
+        raise ConfigError(f"{root.source}: cost.consistency_dt_s = {weights.consistency_dt_s}: larger than the"
+                          f" {integrator} integrator's largest tested step, {LARGEST_TESTED_STEP_S[integrator]} s")
     return NormalGaitProblem(model, reference, parameterisation, weights, cycles, dt_s, integrator)

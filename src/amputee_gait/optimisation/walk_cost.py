@@ -24,6 +24,11 @@ All terms are in degrees, so they add up: ::
   reference's (:class:`~amputee_gait.gait.metrics.GaitMetrics`); a walk without
   one (no analysed stride) pays the weight in full.
 
+The normal job adds one more term (:mod:`.normal`, ``consistency_weight``): a
+walk that completes its cycles is walked again at ``consistency_dt_s`` with the
+same integrator, and costs the weight times the change of its ``tracking_deg``,
+or that walk's fall penalty.
+
 The terms are logged after the walk's summary (:func:`~amputee_gait.gait.walk_summary.walk_summary`),
 with ``hat_pitch_rms_deg``, the ``hat`` error above.
 """
@@ -58,6 +63,9 @@ class WalkCostWeights:
         grf_peak_weight_deg_per_bw: weight of the vertical GRF peak's excess, deg per body weight.
         grf_peak_allowed_bw: vertical GRF peak that costs nothing, body weights.
         grf_shape_weight_deg: weight of one minus the vertical GRF's correlation with the reference's, deg.
+        consistency_weight: > 0: a walk that completes is walked again at ``consistency_dt_s`` (s)
+            and costs this weight times the change of its tracking term (deg per deg), or that
+            walk's fall penalty (see :class:`~.normal.NormalGaitProblem`).
     """
 
     joint_weights: tuple[tuple[str, float], ...] = tuple((joint, 1.0) for joint in WEIGHTED_JOINTS)
@@ -67,6 +75,8 @@ class WalkCostWeights:
     grf_peak_weight_deg_per_bw: float = 0.0
     grf_peak_allowed_bw: float = 1.2
     grf_shape_weight_deg: float = 0.0
+    consistency_weight: float = 0.0
+    consistency_dt_s: float = 5e-4
 
     def to_dict(self) -> dict:
         return {
@@ -77,6 +87,8 @@ class WalkCostWeights:
             "grf_peak_weight_deg_per_bw": self.grf_peak_weight_deg_per_bw,
             "grf_peak_allowed_bw": self.grf_peak_allowed_bw,
             "grf_shape_weight_deg": self.grf_shape_weight_deg,
+            "consistency_weight": self.consistency_weight,
+            "consistency_dt_s": self.consistency_dt_s,
         }
 
 
@@ -174,6 +186,8 @@ def parse_walk_cost(table: Table) -> WalkCostWeights:
                                                 minimum=0.0),
         grf_peak_allowed_bw=table.number("grf_peak_allowed_bw", d.grf_peak_allowed_bw, positive=True),
         grf_shape_weight_deg=table.number("grf_shape_weight_deg", d.grf_shape_weight_deg, minimum=0.0),
+        consistency_weight=table.number("consistency_weight", d.consistency_weight, minimum=0.0),
+        consistency_dt_s=table.number("consistency_dt_s", d.consistency_dt_s, positive=True),
     )
     table.finish()
     return parsed
