@@ -128,7 +128,7 @@ PROSTHESIS_CASES = [
     ("prosthesis.friction_regularisation_rad_s", 0.0, "prosthesis.friction_regularisation_rad_s = 0.0"),
     # 0.7 BW = 515 N for the reference subject, above the shipped hydraulic design's stance_on_n
     ("prosthesis.stance_off_n", 0.7, ("prosthesis.stance_off_n = 515.025 N for the reference subject: expected a "
-     "force below stance_on_n = 475.577 N")),
+     "force below stance_on_n = 207.851 N")),
     ("prosthesis.knee_damping", 1.0, "prosthesis.knee_damping: unknown key"),
     ("design", "x", "design: unknown top-level key"),
     ("prosthesis", ..., "prosthesis is missing"),
@@ -173,7 +173,8 @@ def test_a_partial_file_must_name_its_base_and_records_what_it_filled(tmp_path):
         "controller.gains.stiffness_nm_per_rad", "controller.gains.damping_nm_s_per_rad", "controller.hat_mode",
         "controller.hat_pitch_target_rad",
         "controller.swing_extra_rad", "controller.balance_velocity_gain_rad_s_per_m",
-        "controller.balance_nominal_speed_m_s", "controller.balance_position_gain_rad_per_m", "controller.cycle_s"]}
+        "controller.balance_nominal_speed_m_s", "controller.balance_position_gain_rad_per_m", "controller.cycle_s",
+        "controller.ankle_push_off_nm", "controller.ankle_push_off_window"]}
 
 
 def test_files_extending_each_other_in_a_circle_are_refused(tmp_path, capsys):

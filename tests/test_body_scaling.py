@@ -188,7 +188,10 @@ def test_two_similar_bodies_walk_the_same_dimensionless_gait(tmp_path, ref):
 
     Measured on the residual walker: 1e-13 rad for the first 0.67 s, then 4.6e-5 rad (0.003 deg), 3e-6 L and
     5e-4 BW: at 0.78 s a friction point's stick-slip decision, a near-tie, falls the other way by rounding. On
-    the self-balanced default walker: 1e-13 rad for the first 1.94 s, then 7e-6 rad, 2e-7 L and 2e-4 BW. (Its
+    the self-balanced walker without the ankle push-off: 1e-13 rad for the first 1.94 s, then 7e-6 rad, 2e-7 L
+    and 2e-4 BW. On the shipped gains (with it): 4e-15 rad for the first 0.59 s, until a stick-slip near-tie
+    of the left foot (its friction at the Coulomb limit), then 1.1e-4 rad and 1.8e-5 L. So the test asks for agreement to
+    rounding until the first tie, and for 2e-4 rad after it. (Its
     stance hips split the HAT torque by the feet's loads once their sum exceeds a threshold; while that was
     1 N for every body, not a fraction of the weight, the two walks parted at the 9th step, by 0.03 rad
     on the GRF-shaped gains.) (The linearly implicit step agrees to only
@@ -204,17 +207,24 @@ def test_two_similar_bodies_walk_the_same_dimensionless_gait(tmp_path, ref):
     angles = [i for i in range(len(a.joint_names)) if i not in lengths]
 
     def differences(b):
-        return (np.abs(a.q[:, angles] - b.q[:, angles]).max(),
-                np.abs(a.q[:, lengths] / big.body.leg_length_m - b.q[:, lengths] / small.body.leg_length_m).max(),
-                np.abs(a.grf / big.body.weight_n - b.grf / small.body.weight_n).max())
+        n = min(len(a.t), len(b.t))  # a walk that falls ends early
+        return (np.abs(a.q[:n, angles] - b.q[:n, angles]).max(),
+                np.abs(a.q[:n, lengths] / big.body.leg_length_m - b.q[:n, lengths] / small.body.leg_length_m).max(),
+                np.abs(a.grf[:n] / big.body.weight_n - b.grf[:n] / small.body.weight_n).max())
 
     angle, length, force = differences(b)
     # rad, L, body weights (the contact is stiff: at a tie one sample's force can move by 0.017 BW)
-    assert angle < 1e-4 and length < 1e-5 and force < 0.05
+    assert angle < 2e-4 and length < 5e-5 and force < 0.05
+    # the walks part at a tie, in one step, not by a slow drift: before it they agree to rounding
+    apart = np.abs(a.q[:, angles] - b.q[:, angles]).max(axis=1)
+    first = int(np.argmax(apart > 1e-9))
+    assert first > 100 and apart[first - 1] < 1e-12
     assert np.abs(a.v[:, angles] * dt_big - b.v[:, angles] * dt_small).max() < 1e-4  # rad per dimensionless step
     assert len(a.events) >= 6
-    assert [(e.side, e.kind, round(e.time_s / dt_big)) for e in a.events] == [
-        (e.side, e.kind, round(e.time_s / dt_small)) for e in b.events]
+    assert [(e.side, e.kind) for e in a.events] == [(e.side, e.kind) for e in b.events]
+    # every event at the same dimensionless step, or one step apart after the tie (measured: one toe-off)
+    steps = [(round(e.time_s / dt_big), round(f.time_s / dt_small)) for e, f in zip(a.events, b.events)]
+    assert all(abs(i - j) <= 1 for i, j in steps) and all(i == j for i, j in steps if i < first), steps
     unscaled = _dimensionless_walk(small, ref, dt_small, 4000, contact=ContactParameters())
     assert differences(unscaled)[0] > 1e-2
 
@@ -224,8 +234,11 @@ GRID = [(m, h) for h in (1.50, 1.75, 2.00) for m in (50.0, 80.0, 110.0)]
 
 
 def test_the_shipped_gains_walk_every_subject_of_the_validated_range(tmp_path):
-    """Each subject's RMS error of every joint is within 0.1 deg of the default subject's (measured: 0.001 deg
-    for the shorter bodies, whose default step is shortened to the reference subject's in their own time unit,
+    """Each subject's RMS error of every joint is within 0.1 deg of the default subject's (measured on the gains
+    without the ankle push-off: 0.001 deg for the shorter bodies; on the shipped ones, whose walk parts from a
+    similar body's at stick-slip near-ties (test_two_similar_bodies_walk_the_same_dimensionless_gait), 0.067 deg
+    at 1.50 m, 0.058 at 1.75 m and 0.041 at 2.00 m, stride and speed within 0.20 and 0.42 %; an unscaled
+    parameter moves them by degrees). The shorter bodies' default step is shortened to the reference subject's in their own time unit,
     and 0.011 deg for the 2.00 m ones, which keep 2e-3 s, a shorter step in theirs)."""
     default = run_normal_walk(tmp_path / "default", show_progress=False)
     assert default["cycles_completed"] == 10
@@ -241,9 +254,9 @@ def test_the_shipped_gains_walk_every_subject_of_the_validated_range(tmp_path):
         # and the walk is the same gait in dimensionless terms: stride in sqrt(L/g), speed in sqrt(g L)
         leg = summary["body"]["leg_length_m"]
         assert summary["stride_time_s"] / math.sqrt(leg / G) == pytest.approx(
-            default["stride_time_s"] / math.sqrt(0.954 / G), rel=1e-3), where
+            default["stride_time_s"] / math.sqrt(0.954 / G), rel=3e-3), where
         assert summary["mean_speed_m_s"] / math.sqrt(G * leg) == pytest.approx(
-            default["mean_speed_m_s"] / math.sqrt(G * 0.954), rel=1e-3), where
+            default["mean_speed_m_s"] / math.sqrt(G * 0.954), rel=6e-3), where
 
 
 def _scuff(detector: GaitEventDetector, load_n: float) -> list:

@@ -97,7 +97,7 @@ def test_normal_walk_at_the_default_step_is_within_a_quarter_degree_of_rk4():
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "not met sample by sample by the self-balanced default walker: 14.8 deg at 2e-3 s. Its targets restart at "
+    "not met sample by sample by the self-balanced default walker: 12.2 deg at 2e-3 s. Its targets restart at "
     "each heel strike, so a step's error in a stride's length shifts every later sample in time; its gait "
     "figures agree (the next test)"))
 def test_self_balanced_walk_at_the_default_step_is_within_a_quarter_degree_of_rk4():
@@ -132,8 +132,8 @@ def test_prosthesis_walks_default_to_the_linearly_implicit_step_at_1_ms():
 
 @pytest.mark.xfail(strict=True, reason=(
     "not met sample by sample by any shipped design, nor by RK4 at 5e-4 s: over 10 cycles the linearly implicit "
-    "walks at 1e-3 s differ from RK4 at 1.25e-4 s by 9.3 (hydraulic), 12.0 (elastic), 7.7 (MPK) and 4.8 deg "
-    "(friction), RK4 at 5e-4 s by 63.4, 11.5, 2.7 and 21.8 deg. The amputee's "
+    "walks at 1e-3 s differ from RK4 at 1.25e-4 s by 8.5 (hydraulic), 7.6 (elastic), 9.6 (MPK) and 12.8 deg "
+    "(friction), RK4 at 5e-4 s by 1.7, 7.9, 1.5 and 22.2 deg. The amputee's "
     "targets restart at each heel strike, so a step's error in a stride's length shifts every later sample in "
     "time; the designs' figures agree (the next test)"))
 @pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
@@ -155,9 +155,9 @@ def _same_figures(reference, walk, tolerance_deg=0.25):
 
 @pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
 def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_converged(kind):
-    # Measured over these 10 cycles: at most 0.19 deg apart (knee: hydraulic 10.62 vs 10.62, elastic 8.07 vs
-    # 7.99, MPK 7.66 vs 7.75, friction 13.22 vs 13.03; ankle: elastic 4.74 vs 4.83). The jobs' consistency
-    # term keeps it so: without it the search's MPK was 0.32 deg apart and its friction knee 1.4.
+    # Measured over these 10 cycles: at most 0.21 deg apart (knee: hydraulic 10.84 vs 10.92, elastic 8.08 vs
+    # 7.93, MPK 6.90 vs 7.11, friction 12.31 vs 12.17; the ankles within 0.08). The jobs' consistency term
+    # keeps it so: without it the search's MPK (on earlier gains) was 0.32 deg apart and its friction knee 1.4.
     _same_figures(_prosthesis_walk(kind, RK4, REFERENCE_DT),
                   _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR)))
 
@@ -165,9 +165,10 @@ def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_conve
 @pytest.mark.parametrize("kind", [
     pytest.param(kind, marks=pytest.mark.xfail(strict=True, reason=(
         "why the prosthesis walks' default step is 1e-3 s: at the linearly implicit step's largest tested step, "
-        "2e-3 s, the shipped friction design walks its 10 cycles 13.44 deg from normal against 13.03 with RK4 "
-        "at 1.25e-4 s (the hydraulic, elastic and MPK designs' figures are within 0.20 deg; a hydraulic design "
-        "of the previous gains fell in cycle 3)"))) if kind == "friction"
+        "2e-3 s, the shipped elastic and MPK designs walk their 10 cycles 8.40 and 6.62 deg from normal against "
+        "7.93 and 7.11 with RK4 at 1.25e-4 s (the hydraulic and friction designs' figures are within 0.23 deg; "
+        "on earlier gains the friction design was 0.41 deg off, and a hydraulic design fell in cycle 3)")))
+    if kind in ("elastic", "mpk")
     else kind
     for kind in sorted(SHIPPED_PROSTHESES)
 ])

@@ -27,14 +27,21 @@ TINY_JOB = textwrap.dedent("""\
     [prosthesis]
     knee = "hydraulic"
     # near the shipped design, so that the self-balanced amputee walks
-    knee_swing = 772.0
-    ankle_stiffness_swing_nm_per_rad = 92.0
-    ankle_damping_stance_nm_s_per_rad = 6.0
-    ankle_damping_swing_nm_s_per_rad = 0.17
-    ankle_rest_rad = -0.025
+    knee_swing = 51.0
+    ankle_stiffness_swing_nm_per_rad = 272.0
+    ankle_damping_stance_nm_s_per_rad = 3.8
+    ankle_damping_swing_nm_s_per_rad = 3.1
+    ankle_rest_rad = 0.039
+    stance_on_n = 208.0
+    stance_off_n = 46.0
+    amputee_hip_stiffness_scale = 6.14
+    amputee_hip_damping_scale = 2.09
+    amputee_hat_gain_scale = 0.70
+    amputee_balance_velocity_gain_rad_s_per_m = 0.058
+    amputee_balance_position_gain_rad_per_m = 0.40
     [parameters.free]
-    log10_knee_stance = { low = 5.0, high = 5.3 }
-    ankle_stiffness_stance_nm_per_rad = { low = 500.0, high = 700.0 }
+    log10_knee_stance = { low = 6.1, high = 6.3 }
+    ankle_stiffness_stance_nm_per_rad = { low = 900.0, high = 980.0 }
     [simulation]
     cycles = 2
     [optimiser.differential_evolution]
@@ -83,11 +90,11 @@ def test_shipped_prosthesis_jobs_are_valid_and_name_their_knee(knee):
     [
         ('knee = "hydraulic"', 'knee = "pneumatic"', "prosthesis.knee"),
         ('knee = "hydraulic"', 'knee = "hydraulic"\nknee_stiffness = 3.0', "prosthesis.knee_stiffness"),
-        ("log10_knee_stance = { low = 5.0, high = 5.3 }", "log10_knee_stance = { low = 6.5, high = 5.5 }",
+        ("log10_knee_stance = { low = 6.1, high = 6.3 }", "log10_knee_stance = { low = 6.5, high = 5.5 }",
          "log10_knee_stance"),
-        ("log10_knee_stance = { low = 5.0, high = 5.3 }", "knee_stance_c = { low = 1.0, high = 2.0 }", "knee_stance_c"),
-        ("log10_knee_stance = { low = 5.0, high = 5.3 }",
-         "log10_knee_stance = { low = 5.0, high = 5.3 }\nknee_stance = { low = 1.0, high = 2.0 }", "knee_stance"),
+        ("log10_knee_stance = { low = 6.1, high = 6.3 }", "knee_stance_c = { low = 1.0, high = 2.0 }", "knee_stance_c"),
+        ("log10_knee_stance = { low = 6.1, high = 6.3 }",
+         "log10_knee_stance = { low = 6.1, high = 6.3 }\nknee_stance = { low = 1.0, high = 2.0 }", "knee_stance"),
         ("cycles = 2", "cycles = 2\nintact = 3", "simulation.intact"),
     ],
 )
@@ -106,7 +113,7 @@ def test_a_tiny_design_job_runs_and_compare_reads_its_result(tmp_path, capsys):
     design, _ = load_prosthesis_parameters(out / "prosthesis.json")
     assert design.knee == "hydraulic"
     assert design.knee_stance == pytest.approx(10 ** result["best_params"]["log10_knee_stance"])
-    assert 10**5.0 <= design.knee_stance <= 10**5.3
+    assert 10**6.1 <= design.knee_stance <= 10**6.3
     evaluations = [json.loads(line) for line in (out / "evaluations.jsonl").read_text().splitlines()]
     assert len(evaluations) == result["n_evaluations"]
     best = min(evaluations, key=lambda e: e["cost"])
@@ -144,9 +151,9 @@ def test_a_walk_that_falls_is_charged_its_fall_and_not_its_strides_variability(t
     """The strides before a fall vary by the fall itself: charging them made a later fall cost more."""
     job = TINY_JOB.replace("cycles = 2", "cycles = 8").replace(
         "[simulation]", "[cost]\nvariability_weight = 5.0\n[simulation]").replace(
-        "log10_knee_stance = { low = 5.0, high = 5.3 }", "log10_knee_stance = { low = 5.14, high = 5.16 }").replace(
-        "ankle_stiffness_stance_nm_per_rad = { low = 500.0, high = 700.0 }",
-        "ankle_stiffness_stance_nm_per_rad = { low = 413.0, high = 415.0 }")  # falls at 3.45 s, after 2 strides a side
+        "log10_knee_stance = { low = 6.1, high = 6.3 }", "log10_knee_stance = { low = 6.19, high = 6.21 }").replace(
+        "ankle_stiffness_stance_nm_per_rad = { low = 900.0, high = 980.0 }",
+        "ankle_stiffness_stance_nm_per_rad = { low = 199.0, high = 201.0 }")  # falls at 4.58 s, after 2-3 strides a side
     problem = load_job(_job(tmp_path, job)).problem
     evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])
     m = evaluation.metrics
@@ -175,7 +182,7 @@ def test_the_robustness_term_charges_each_pushed_walk_that_falls_by_the_strides_
 def test_a_design_that_falls_unpushed_is_not_pushed(tmp_path):
     job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace(
         "[simulation]", "[cost]\nrobustness_push_n_s = 10.0\n[simulation]").replace(
-        "ankle_stiffness_stance_nm_per_rad = { low = 500.0, high = 700.0 }",
+        "ankle_stiffness_stance_nm_per_rad = { low = 900.0, high = 980.0 }",
         "ankle_stiffness_stance_nm_per_rad = { low = 1.0, high = 2.0 }")  # a limp ankle: the amputee falls
     problem = load_job(_job(tmp_path, job)).problem
     evaluation = problem.evaluate([(p.low + p.high) / 2 for p in problem.free])

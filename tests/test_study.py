@@ -36,14 +36,21 @@ TINY_JOB = textwrap.dedent("""\
     seed = 3
     [prosthesis]
     knee = "hydraulic"
-    knee_swing = 772.0
-    ankle_stiffness_swing_nm_per_rad = 92.0
-    ankle_damping_stance_nm_s_per_rad = 6.0
-    ankle_damping_swing_nm_s_per_rad = 0.17
-    ankle_rest_rad = -0.025
+    knee_swing = 51.0
+    ankle_stiffness_swing_nm_per_rad = 272.0
+    ankle_damping_stance_nm_s_per_rad = 3.8
+    ankle_damping_swing_nm_s_per_rad = 3.1
+    ankle_rest_rad = 0.039
+    stance_on_n = 208.0
+    stance_off_n = 46.0
+    amputee_hip_stiffness_scale = 6.14
+    amputee_hip_damping_scale = 2.09
+    amputee_hat_gain_scale = 0.70
+    amputee_balance_velocity_gain_rad_s_per_m = 0.058
+    amputee_balance_position_gain_rad_per_m = 0.40
     [parameters.free]
-    log10_knee_stance = { low = 5.0, high = 5.3 }
-    ankle_stiffness_stance_nm_per_rad = { low = 500.0, high = 700.0 }
+    log10_knee_stance = { low = 6.1, high = 6.3 }
+    ankle_stiffness_stance_nm_per_rad = { low = 900.0, high = 980.0 }
     [simulation]
     cycles = 2
     [optimiser.differential_evolution]
@@ -194,7 +201,11 @@ def test_the_study_writes_its_results_table_figures_and_report(killed_and_resume
         # (a last-bit rounding of the coefficients: measured 2.4e-12 apart; read as absolute values, it falls).
         best = g["optimum"]["best_metrics"]
         assert g["fell"] == best["fell"] and g["outcome"]["duration_s"] == best["duration_s"]
-        assert g["outcome"]["knee_mean_abs_diff_deg"] == pytest.approx(best["knee_mean_abs_diff_deg"], rel=1e-9)
+        if best["knee_mean_abs_diff_deg"] is None:  # a geometry whose optimum falls before a stride
+            assert g["outcome"]["knee_mean_abs_diff_deg"] is None and g["fell"]
+        else:
+            assert g["outcome"]["knee_mean_abs_diff_deg"] == pytest.approx(best["knee_mean_abs_diff_deg"], rel=1e-9)
+    assert any(not g["fell"] for g in document["geometries"])  # at least one geometry walks, and is compared
     costs = {g["index"]: g["optimum"]["best_cost"] for g in document["geometries"]}
     assert costs[document["best"]] == min(costs.values()) and costs[document["worst"]] == max(costs.values())
     table = (out / "table.md").read_text()

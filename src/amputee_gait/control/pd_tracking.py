@@ -34,7 +34,7 @@ documented parameters of :class:`PDTrackingParameters`:
 
 **Why the default, self-balanced walker (``data/default_gains.json``, fitted by
 ``jobs/normal.toml``) is stance_hip + phase reset + foot placement
-on COM velocity and position.** Measured with ``jobs/normal.toml``'s search (20 cycles scored,
+on COM velocity and position + ankle push-off.** Measured with ``jobs/normal.toml``'s search (20 cycles scored,
 linearly implicit integrator at 2e-3 s), each walk 20 cycles:
 
 * targets on a clock (``phase_reset = False``), velocity foot placement only,
@@ -54,11 +54,20 @@ linearly implicit integrator at 2e-3 s), each walk 20 cycles:
   peak 1.30 BW, GRF correlation 0.904, RMS vs Winter over cycles 2-20 hip
   5.9/6.2, knee 1.4/2.5, ankle 4.2/4.2 deg (right/left), HAT 0.10 deg about
   its 1.1 deg lean. With RK4 at 2.5e-4 s: the same joint figures to 0.04 deg,
-  GRF correlation 0.907.
+  GRF correlation 0.907;
+* the same with the ankle push-off (the shipped gains: 99 N*m peak over 35-60 %
+  of each leg's cycle; 1,965 walks from the best of 1,250 over the ankle's gains,
+  its swing bump and the push-off alone), each walk that completes checked again
+  at 5e-4 s: 40 cycles without a fall, stride-to-stride variability 0.003 deg,
+  zero world torque, peak 1.14 BW, GRF correlation 0.971, RMS vs Winter over
+  cycles 2-20 hip 5.6/5.6, knee 1.1/1.1, ankle 2.9/2.9 deg, HAT 0.10 deg about
+  its 1.1 deg lean, 1.36 m/s, stride 1.139 s (Winter's 1.140 s). With RK4 at
+  2.5e-4 s: the same joint figures to 0.04 deg, GRF correlation 0.971. Without
+  the check walk the search reached gains that walk at 2e-3 and 1e-3 s only.
 
 What is left: the hip's excursion is larger than Winter's (on the gains
 without the GRF-shape term +5.5 deg at heel strike, -5 deg at 40-60 %; hip RMS
-5.9/6.2 deg on the shipped ones): with the stance hip holding the HAT, the stance
+5.6/5.6 deg on the shipped ones): with the stance hip holding the HAT, the stance
 thigh follows the body's pendular motion instead of its target, and the search
 trades it against the HAT's attitude: on the gains without the GRF-shape
 term, weighting the hip 3 times in the cost (400 more Nelder-Mead walks) took

@@ -16,9 +16,9 @@ push tried was survived: impulses are tried upwards in steps of
 ``scan_step_n_s`` up to ``max_impulse_n_s`` until the first fall, then the
 bracket between the last survived step and that fall is bisected to within
 ``resolution_n_s``. Why not bisection over the whole range: survival is not
-monotonic in the impulse. The shipped friction design survives backward pushes
-of 10 and 11.7 N*s and falls after one of 8 N*s; bisection from 100 N*s reported
-11.7, a robustness the walk does not have. Within one scan step the bisection
+monotonic in the impulse. The friction design shipped on earlier gains survived
+backward pushes of 10 and 11.7 N*s and fell after one of 8 N*s; bisection from
+100 N*s reported 11.7, a robustness the walk did not have. Within one scan step the bisection
 still assumes monotonic survival; a smaller step narrows that.
 """
 
