@@ -18,32 +18,11 @@ from amputee_gait.errors import ConfigError
 from amputee_gait.optimisation import commands
 from amputee_gait.optimisation.jobs import load_job
 from amputee_gait.walking.prosthesis_walk import load_prosthesis_parameters
+from tiny_design_jobs import HYDRAULIC_NEAR_SHIPPED
 
 ROOT = Path(__file__).resolve().parents[1]
 
-TINY_JOB = textwrap.dedent("""\
-    kind = "prosthesis"
-    seed = 3
-    [prosthesis]
-    knee = "hydraulic"
-    # near the shipped design, so that the self-balanced amputee walks
-    knee_swing = 51.0
-    ankle_stiffness_swing_nm_per_rad = 272.0
-    ankle_damping_stance_nm_s_per_rad = 3.8
-    ankle_damping_swing_nm_s_per_rad = 3.1
-    ankle_rest_rad = 0.039
-    stance_on_n = 208.0
-    stance_off_n = 46.0
-    amputee_hip_stiffness_scale = 6.14
-    amputee_hip_damping_scale = 2.09
-    amputee_hat_gain_scale = 0.70
-    amputee_balance_velocity_gain_rad_s_per_m = 0.058
-    amputee_balance_position_gain_rad_per_m = 0.40
-    [parameters.free]
-    log10_knee_stance = { low = 6.1, high = 6.3 }
-    ankle_stiffness_stance_nm_per_rad = { low = 900.0, high = 980.0 }
-    [simulation]
-    cycles = 2
+TINY_JOB = HYDRAULIC_NEAR_SHIPPED + textwrap.dedent("""\
     [optimiser.differential_evolution]
     popsize = 1
     maxiter = 1

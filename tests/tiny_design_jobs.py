@@ -1,0 +1,31 @@
+"""The tiny hydraulic design job the tests share: the shipped design's coefficients, rounded, with the knee's
+stance damping and the ankle's stance stiffness free in a narrow box around it, so that the self-balanced
+amputee walks. Each test module appends its own optimiser settings."""
+
+from __future__ import annotations
+
+import textwrap
+
+HYDRAULIC_NEAR_SHIPPED = textwrap.dedent("""\
+    kind = "prosthesis"
+    seed = 3
+    [prosthesis]
+    knee = "hydraulic"
+    knee_swing = 51.0
+    ankle_stiffness_swing_nm_per_rad = 272.0
+    ankle_damping_stance_nm_s_per_rad = 3.8
+    ankle_damping_swing_nm_s_per_rad = 3.1
+    ankle_rest_rad = 0.039
+    stance_on_n = 208.0
+    stance_off_n = 46.0
+    amputee_hip_stiffness_scale = 6.14
+    amputee_hip_damping_scale = 2.09
+    amputee_hat_gain_scale = 0.70
+    amputee_balance_velocity_gain_rad_s_per_m = 0.058
+    amputee_balance_position_gain_rad_per_m = 0.40
+    [parameters.free]
+    log10_knee_stance = { low = 6.1, high = 6.3 }
+    ankle_stiffness_stance_nm_per_rad = { low = 900.0, high = 980.0 }
+    [simulation]
+    cycles = 2
+    """)
