@@ -10,13 +10,16 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from amputee_gait.cli import main
 from amputee_gait.control.knees.registry import knee_names, mechanisms
 from amputee_gait.errors import ConfigError
+from amputee_gait.io import json_safe
 from amputee_gait.optimisation import commands
 from amputee_gait.optimisation.jobs import load_job
+from amputee_gait.optimisation.parallel import SerialMap
 from amputee_gait.walking.prosthesis_walk import load_prosthesis_parameters
 from tiny_design_jobs import HYDRAULIC_NEAR_SHIPPED
 
@@ -259,3 +262,61 @@ def test_the_smaller_pushes_are_the_fraction_of_the_impulse_both_ways(tmp_path, 
     assert evaluation.metrics["robustness_penalty_deg"] == pytest.approx(2 * 20.0 * 3 / 5, rel=1e-12)
     assert evaluation.metrics["strides_after_backward_smaller_push"] == 2
     assert evaluation.metrics["strides_after_forward_push"] == 5
+
+
+class _CountingMap(SerialMap):
+    """In this process, as SerialMap, but with workers to spare: the evaluator fans a single point out."""
+
+    workers = 8
+
+    def __init__(self):
+        self.items = []
+
+    def imap_unordered(self, fn, items):
+        self.items.extend(items)
+        return super().imap_unordered(fn, items)
+
+
+def _evaluated(problem, evaluation_map, x, log_path):
+    from amputee_gait.optimisation.evaluation_log import EvaluationLog
+    from amputee_gait.optimisation.evaluator import CachedEvaluator, Progress
+
+    with EvaluationLog(log_path, len(problem.free)) as log:
+        evaluator = CachedEvaluator(problem, evaluation_map, log, Progress(1, False))
+        cost = evaluator(np.array(x, dtype=float))
+        return cost, evaluator.evaluation(np.array(x, dtype=float))
+
+
+def test_a_single_design_is_walked_walk_by_walk_side_by_side_to_the_same_evaluation(tmp_path):
+    """With workers to spare, the local refinement's one point is its walk, four pushed walks and its RK4 walk,
+    run at once and combined: the cost and every logged metric the lazy evaluation's, to the bit; a design
+    that falls unpushed too (its speculative walks discarded), and one the problem refuses."""
+    job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace("[simulation]", (
+        "[cost]\nrobustness_push_n_s = 10.0\nrobustness_smaller_push_fraction = 0.5\nconsistency_weight = 5.0\n"
+        "[simulation]"))
+    problem = load_job(_job(tmp_path, job)).problem
+    walking = [(p.low + p.high) / 2 for p in problem.free]
+    falling = [problem.free[0].low, 1.0]  # a limp ankle: the amputee falls
+    for k, x in enumerate((walking, falling)):
+        serial = problem.evaluate(np.array(x))
+        fanned_out = _CountingMap()
+        cost, evaluation = _evaluated(problem, fanned_out, x, tmp_path / f"log{k}.jsonl")
+        assert [name for _, name in fanned_out.items] == ["rk4", "walk", "forward", "forward_smaller", "backward",
+                                                          "backward_smaller"]  # the longest first
+        assert cost == serial.cost and json_safe(evaluation.metrics) == json_safe(serial.metrics)  # NaN as the log writes it
+        assert evaluation.wall_time_s > 0.0
+    assert "consistency_penalty_deg" in problem.evaluate(np.array(walking)).metrics  # it walked, was pushed, RK4
+    assert problem.evaluate(np.array(falling)).metrics["fall_penalty_deg"] > 0.0
+    assert problem.parts(np.array([problem.free[0].low, -1.0])) == ()  # refused: nothing to walk
+
+
+def test_the_walks_of_one_design_run_in_a_process_pool_and_combine_to_its_evaluation(tmp_path):
+    from amputee_gait.optimisation.parallel import ProcessPoolMap
+
+    job = TINY_JOB.replace("[simulation]", "[cost]\nrobustness_push_n_s = 10.0\nconsistency_weight = 5.0\n[simulation]")
+    problem = load_job(_job(tmp_path, job)).problem
+    x = [(p.low + p.high) / 2 for p in problem.free]
+    with ProcessPoolMap(2) as pool:
+        cost, evaluation = _evaluated(problem, pool, x, tmp_path / "log.jsonl")
+    serial = problem.evaluate(np.array(x))
+    assert cost == serial.cost and json_safe(evaluation.metrics) == json_safe(serial.metrics)

@@ -4,6 +4,14 @@ Differential evolution hands it a whole generation at a time (through its
 ``workers`` hook); the local refinement calls it one point at a time. Either
 way a parameter vector already in the log is answered from it without running
 anything, which is what makes ``--resume`` replay a killed job exactly.
+
+A batch smaller than the map's workers (the local refinement's single points)
+of a problem whose evaluation is several independent walks (``parts``) is run
+walk by walk, side by side, then combined: the same evaluation, sooner. Why:
+the prosthesis jobs' Nelder-Mead walks ran one at a time, two thirds of each
+job; one walking hydraulic design is its walk (0.28 s), four pushed walks
+(1.13 s) and an RK4 walk (2.65 s). Run together they end with the RK4 walk; a
+design that falls unpushed then waits for walks it does not need.
 """
 
 from __future__ import annotations
@@ -16,7 +24,7 @@ import numpy as np
 
 from .evaluation_log import EvaluationLog, vector_key
 from .parallel import EvaluationMap, SchedulerLostError
-from .problem import Evaluation, Problem, evaluate_timed
+from .problem import Evaluation, Problem, evaluate_part_timed, evaluate_timed
 
 
 class EvaluationError(RuntimeError):
@@ -86,21 +94,12 @@ class CachedEvaluator:
         for key, x in zip(keys, xs):
             if self.log.get(key) is None:
                 todo.setdefault(key, x)
-        todo_keys = list(todo)
-        task = partial(evaluate_timed, self.problem)
-        results = self.evaluation_map.imap_unordered(task, list(todo.values()))
-        with closing(results):  # on an error, closing the generator cancels the evaluations not started
-            while True:
-                try:
-                    i, evaluation = next(results)
-                except StopIteration:
-                    break
-                except SchedulerLostError:
-                    raise  # not the evaluation's fault: the command reports it with how to resume
-                except Exception as exc:
-                    raise EvaluationError(f"an evaluation failed: {exc!r}; the finished ones are in {self.log.path}, "
-                                          "so --resume continues once the cause is fixed") from exc
-                x = todo[todo_keys[i]]
+        if todo and len(todo) < getattr(self.evaluation_map, "workers", 1) and hasattr(self.problem, "parts"):
+            finished = self._by_parts(list(todo.values()))
+        else:
+            finished = self._whole(list(todo.values()))
+        with closing(finished):  # on an error, the walks not started are cancelled
+            for x, evaluation in finished:
                 if not math.isfinite(evaluation.cost):
                     raise EvaluationError(f"the cost at x = {x.tolist()} is {evaluation.cost}: a problem's cost "
                                           "must be finite (penalise a failed evaluation instead)")
@@ -109,6 +108,48 @@ class CachedEvaluator:
                 self.progress.advance(1, [evaluation.cost])
         self.progress.advance(len(xs) - len(cached) - len(todo), [])  # repeats within the batch
         return [self.log.get(k).cost for k in keys]
+
+    def _whole(self, xs: list):
+        """Yield (x, evaluation) of each of ``xs``, one task each, as they finish."""
+        for i, evaluation in self._run(partial(evaluate_timed, self.problem), xs):
+            yield xs[i], evaluation
+
+    def _by_parts(self, xs: list):
+        """Yield (x, evaluation) of each of ``xs``, its walks run side by side, as each one's last walk finishes."""
+        items, owner = [], []  # (x, walk name) of every walk, and the index of its x
+        for i, x in enumerate(xs):
+            for name in self.problem.parts(x):
+                items.append((x, name))
+                owner.append(i)
+        results: list[dict] = [{} for _ in xs]
+        times = [0.0] * len(xs)  # the evaluation's compute time: its walks' sum
+        remaining = [owner.count(i) for i in range(len(xs))]
+        for i, x in enumerate(xs):
+            if remaining[i] == 0:  # a design the problem refuses has no walk to run
+                yield x, self.problem.combine(x, {})
+        for k, (result, seconds) in self._run(partial(evaluate_part_timed, self.problem), items):
+            i = owner[k]
+            results[i][items[k][1]] = result
+            times[i] += seconds
+            remaining[i] -= 1
+            if remaining[i] == 0:
+                evaluation = self.problem.combine(xs[i], results[i])
+                yield xs[i], Evaluation(evaluation.cost, evaluation.metrics, wall_time_s=times[i])
+
+    def _run(self, task, items: list):
+        """The map's ``(i, task(items[i]))`` as they finish; an item's error stops the batch, the log intact."""
+        results = self.evaluation_map.imap_unordered(task, items)
+        with closing(results):  # on an error, closing the generator cancels the evaluations not started
+            while True:
+                try:
+                    yield next(results)
+                except StopIteration:
+                    return
+                except SchedulerLostError:
+                    raise  # not the evaluation's fault: the command reports it with how to resume
+                except Exception as exc:
+                    raise EvaluationError(f"an evaluation failed: {exc!r}; the finished ones are in {self.log.path}, "
+                                          "so --resume continues once the cause is fixed") from exc
 
     def evaluation(self, x) -> Evaluation:
         """The logged evaluation of ``x`` (which must have been evaluated)."""

@@ -36,6 +36,7 @@ class EvaluationMap(Protocol):
     """What the evaluator needs of a back-end."""
 
     description: str
+    workers: int  # how many evaluations it runs at once (a fan-out below that uses the idle ones)
 
     def imap_unordered(self, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
         """Yield ``(i, fn(items[i]))`` for every item as it completes; an error in ``fn`` is raised."""
@@ -56,6 +57,7 @@ class SerialMap(_Closing):
     """Evaluate in this process, one item after another."""
 
     description = "serial"
+    workers = 1
 
     def imap_unordered(self, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
         for i, item in enumerate(items):
@@ -131,6 +133,7 @@ class DaskMap(_Closing):
             raise ConfigError(f"--scheduler {address}: cannot connect to a Dask scheduler there ({exc})") from None
         self.address = address
         self.description = f"Dask scheduler {address}"
+        self.workers = max(1, sum(self._client.nthreads().values()))  # the cluster's threads when it was reached
         # The client logs a lost scheduler as an ERROR with a traceback, and its batched comm logs the closed
         # connection at INFO with another (seen in CI); this map reports a lost scheduler itself, in one line
         # (SchedulerLostError), and an evaluation's failure through its future, so the client-side chatter is

@@ -56,7 +56,13 @@ class Problem(Protocol):
     free: tuple[FreeParameter, ...]
 
     def evaluate(self, x: np.ndarray) -> Evaluation:
-        """Cost of the parameter vector ``x`` (ordered as ``free``); must be deterministic."""
+        """Cost of the parameter vector ``x`` (ordered as ``free``); must be deterministic.
+
+        A problem whose evaluation is several independent walks may also offer
+        ``parts(x)`` (their names), ``evaluate_part(x, name)`` and ``combine(x, results)``,
+        which must give exactly ``evaluate(x)``: the evaluator then runs the parts of a
+        batch smaller than its map's workers side by side (:class:`~.evaluator.CachedEvaluator`).
+        """
 
     def to_dict(self) -> dict:
         """The kind's job sections as parsed, defaults filled in (recorded and hashed)."""
@@ -93,6 +99,13 @@ def parse_free_parameters(table: Table, known: tuple[str, ...] | None = None) ->
 
 def free_to_dict(free: tuple[FreeParameter, ...]) -> dict:
     return {p.name: {"low": p.low, "high": p.high} for p in free}
+
+
+def evaluate_part_timed(problem: Problem, item: tuple[np.ndarray, str]) -> tuple[object, float]:
+    """``problem.evaluate_part(x, name)`` and its wall time, s, for ``item = (x, name)`` (a worker's task)."""
+    start = time.perf_counter()
+    result = problem.evaluate_part(*item)
+    return result, time.perf_counter() - start
 
 
 def evaluate_timed(problem: Problem, x: np.ndarray) -> Evaluation:

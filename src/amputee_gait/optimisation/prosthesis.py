@@ -201,26 +201,84 @@ class ProsthesisDesignProblem:
         return parameters_from(values)
 
     def evaluate(self, x: np.ndarray) -> Evaluation:
-        gait_model, side, reference = _load(self.model, self.reference)
+        return self._evaluation(x, lambda name: self.evaluate_part(x, name))
+
+    def parts(self, x) -> tuple[str, ...]:
+        """The independent walks of ``x``'s evaluation, by name (none for a design that is refused).
+
+        :meth:`evaluate` walks them lazily: the pushes only if the walk makes its cycles,
+        the RK4 walk only if it also survives them. A map with workers to spare runs them
+        all at once instead and hands the results to :meth:`combine`: the same evaluation.
+        """
         try:
-            prosthesis = self.prosthesis_parameters(x)
+            self.prosthesis_parameters(x)
+        except ConfigError:
+            return ()
+        # Longest first: a map starts them in this order, and the RK4 walk takes as long as the rest together.
+        rk4 = ("rk4",) if self.weights.consistency_weight > 0.0 else ()
+        return (*rk4, "walk", *self._pushes())
+
+    def combine(self, x, results: dict) -> Evaluation:
+        """The evaluation of ``x`` from its parts' results (``{name: evaluate_part(x, name)}``)."""
+        return self._evaluation(x, results.__getitem__)
+
+    def evaluate_part(self, x, name: str):
+        """One walk of ``x``'s evaluation: a small picklable result (see :meth:`parts`)."""
+        gait_model, side, reference = _load(self.model, self.reference)
+        prosthesis = self.prosthesis_parameters(x)
+        cycle_s = played_cycle_s(gait_model, reference, _normal_gains(str(self.normal_gains_path)))
+        if name in ("walk", "rk4"):
+            dt_s, integrator = ((self.dt_s, self.integrator) if name == "walk"
+                                else (self.weights.consistency_dt_s, "rk4"))
+            walk = simulate_prosthesis(gait_model, side, reference, prosthesis, self.cycles,
+                                       normal_gains=self.normal_gains_path, intact=self.intact, dt_s=dt_s,
+                                       integrator=integrator)
+            return {
+                "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
+                "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
+                "fall_penalty_deg": fall_penalty(walk.result, walk.metrics, self.cycles, cycle_s,
+                                                 self.weights.fall_penalty_deg),
+                "stride_variability_deg": list(walk.metrics.stride_variability_deg.values()),
+                "summary": walk_summary(walk.result, walk.metrics) if name == "walk" else {},
+            }
+        impulse = self._pushes()[name] * (self.weights.robustness_push_n_s * gait_model.body.ratio("N*s", REFERENCE_BODY))
+        outcome, _ = pushed_walk(
+            gait_model, reference,
+            lambda: amputee_controller(gait_model, side, reference, prosthesis, self.normal_gains_path,
+                                       self.intact, self.integrator),
+            _normal_gains(str(self.normal_gains_path)).hat_pitch_target_rad, cycle_s, impulse, ROBUSTNESS_PUSH,
+            self.integrator, prosthetic_start(prosthesis, side), self.dt_s * self.weights.robustness_step_fraction)
+        return outcome
+
+    def _pushes(self) -> dict[str, float]:
+        """Each pushed walk's name (``forward``, ``backward``, and ``*_smaller``) and its impulse as a signed
+        multiple of ``robustness_push_n_s``."""
+        if self.weights.robustness_push_n_s == 0.0:
+            return {}
+        fractions = {"": 1.0}
+        if self.weights.robustness_smaller_push_fraction > 0.0:
+            fractions["_smaller"] = self.weights.robustness_smaller_push_fraction
+        return {f"{direction}{suffix}": sign * fraction
+                for (direction, sign), (suffix, fraction) in itertools.product(DIRECTIONS.items(), fractions.items())}
+
+    def _evaluation(self, x, part) -> Evaluation:
+        """The cost of ``x`` from its walks, ``part(name)`` giving each (walked now, or already)."""
+        try:
+            self.prosthesis_parameters(x)
         except ConfigError as exc:  # e.g. stance_off_n above stance_on_n in a corner of the bounds
             return Evaluation(cost=2.0 * self.weights.fall_penalty_deg, metrics={"invalid": str(exc)})
-        walk = simulate_prosthesis(gait_model, side, reference, prosthesis, self.cycles,
-                                   normal_gains=self.normal_gains_path, intact=self.intact, dt_s=self.dt_s,
-                                   integrator=self.integrator)
-        cycle_s = played_cycle_s(gait_model, reference, _normal_gains(str(self.normal_gains_path)))
-        terms = [(self.weights.knee_weight, walk.knee_mean_abs_diff_deg),
-                 (self.weights.ankle_weight, walk.ankle_mean_abs_diff_deg)]
+        walk = part("walk")
+        knee, ankle = walk["knee_mean_abs_diff_deg"], walk["ankle_mean_abs_diff_deg"]
+        terms = [(self.weights.knee_weight, knee), (self.weights.ankle_weight, ankle)]
         used = [(w, e) for w, e in terms if w > 0 and math.isfinite(e)]
         difference = (sum(w * e for w, e in used) / sum(w for w, _ in used)) if used else self.weights.fall_penalty_deg
-        penalty = fall_penalty(walk.result, walk.metrics, self.cycles, cycle_s, self.weights.fall_penalty_deg)
+        penalty = walk["fall_penalty_deg"]
         # Only a walk that made its planned cycles is charged for not settling: the strides of
         # a fall vary by the fall itself, and charging them made a later fall cost more than an earlier one.
-        variability = [v for v in walk.metrics.stride_variability_deg.values() if math.isfinite(v)]
+        variability = [v for v in walk["stride_variability_deg"] if math.isfinite(v)]
         unsettled = self.weights.variability_weight * max(variability, default=0.0) if penalty == 0 else 0.0
-        robustness = self._robustness_penalty(gait_model, side, reference, prosthesis, cycle_s) if penalty == 0 else {}
-        consistency = (self._consistency_penalty(gait_model, side, reference, prosthesis, walk, cycle_s)
+        robustness = self._robustness_penalty(part) if penalty == 0 else {}
+        consistency = (self._consistency_penalty(part, walk)
                        if penalty == 0 and robustness.get("robustness_penalty_deg", 0.0) == 0 else {})
         metrics = {
             "difference_deg": difference,
@@ -228,46 +286,35 @@ class ProsthesisDesignProblem:
             "variability_penalty_deg": unsettled,
             **robustness,
             **consistency,
-            "knee_mean_abs_diff_deg": walk.knee_mean_abs_diff_deg,
-            "ankle_mean_abs_diff_deg": walk.ankle_mean_abs_diff_deg,
-            **walk_summary(walk.result, walk.metrics),
+            "knee_mean_abs_diff_deg": knee,
+            "ankle_mean_abs_diff_deg": ankle,
+            **walk["summary"],
         }
         cost = (difference + penalty + unsettled + robustness.get("robustness_penalty_deg", 0.0)
                 + consistency.get("consistency_penalty_deg", 0.0))
         return Evaluation(cost=float(cost), metrics=metrics)
 
-    def _consistency_penalty(self, gait_model, side, reference, prosthesis, walk, cycle_s) -> dict:
+    def _consistency_penalty(self, part, walk: dict) -> dict:
         """The RK4 walk's cost term and its figures (``{}`` when the term is off)."""
         if self.weights.consistency_weight == 0.0:
             return {}
-        check = simulate_prosthesis(gait_model, side, reference, prosthesis, self.cycles,
-                                    normal_gains=self.normal_gains_path, intact=self.intact,
-                                    dt_s=self.weights.consistency_dt_s, integrator="rk4")
-        fell = fall_penalty(check.result, check.metrics, self.cycles, cycle_s, self.weights.fall_penalty_deg)
-        changes = [abs(check.knee_mean_abs_diff_deg - walk.knee_mean_abs_diff_deg),
-                   abs(check.ankle_mean_abs_diff_deg - walk.ankle_mean_abs_diff_deg)]
+        check = part("rk4")
+        fell = check["fall_penalty_deg"]
+        changes = [abs(check["knee_mean_abs_diff_deg"] - walk["knee_mean_abs_diff_deg"]),
+                   abs(check["ankle_mean_abs_diff_deg"] - walk["ankle_mean_abs_diff_deg"])]
         penalty = fell if fell > 0 else self.weights.consistency_weight * max(changes)
-        return {"consistency_penalty_deg": penalty, "rk4_knee_mean_abs_diff_deg": check.knee_mean_abs_diff_deg,
-                "rk4_ankle_mean_abs_diff_deg": check.ankle_mean_abs_diff_deg}
+        return {"consistency_penalty_deg": penalty, "rk4_knee_mean_abs_diff_deg": check["knee_mean_abs_diff_deg"],
+                "rk4_ankle_mean_abs_diff_deg": check["ankle_mean_abs_diff_deg"]}
 
-    def _robustness_penalty(self, gait_model, side, reference, prosthesis, cycle_s) -> dict:
+    def _robustness_penalty(self, part) -> dict:
         """The pushed walks' cost term and what they reached (``{}`` when the term is off)."""
-        impulse = self.weights.robustness_push_n_s * gait_model.body.ratio("N*s", REFERENCE_BODY)
-        if impulse == 0.0:
+        pushes = self._pushes()
+        if not pushes:
             return {}
-        normal = _normal_gains(str(self.normal_gains_path))
         penalty, strides = 0.0, {}
-        fractions = {"": 1.0}
-        if self.weights.robustness_smaller_push_fraction > 0.0:
-            fractions["_smaller"] = self.weights.robustness_smaller_push_fraction
-        for (direction, sign), (suffix, fraction) in itertools.product(DIRECTIONS.items(), fractions.items()):
-            outcome, _ = pushed_walk(
-                gait_model, reference,
-                lambda: amputee_controller(gait_model, side, reference, prosthesis, self.normal_gains_path,
-                                           self.intact, self.integrator),
-                normal.hat_pitch_target_rad, cycle_s, sign * fraction * impulse, ROBUSTNESS_PUSH, self.integrator,
-                prosthetic_start(prosthesis, side), self.dt_s * self.weights.robustness_step_fraction)
-            strides[f"strides_after_{direction}{suffix}_push"] = outcome.strides_after_push
+        for name in pushes:
+            outcome = part(name)
+            strides[f"strides_after_{name}_push"] = outcome.strides_after_push
             if not outcome.survived:
                 missed = 1.0 - min(outcome.strides_after_push, ROBUSTNESS_PUSH.strides_after) / ROBUSTNESS_PUSH.strides_after
                 penalty += self.weights.robustness_penalty_deg * max(missed, 1.0 / ROBUSTNESS_PUSH.strides_after)

@@ -94,6 +94,8 @@ class SharedMap:
     def __init__(self, inner: EvaluationMap, tick):
         self.inner = inner
         self.description = inner.description
+        # The geometries' jobs fill the workers together: no job fans one evaluation out over them.
+        self.workers = 1
         self.stop = threading.Event()
         self._tick = tick
 
