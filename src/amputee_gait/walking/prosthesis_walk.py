@@ -33,7 +33,7 @@ from ..io import DATA_DIR, read_json, write_json
 from ..model.anthropometry import REFERENCE_BODY
 from ..model.gait_model import GaitModel, load_model
 from ..parameter_fields import read_parameter_file
-from .walk import played_cycle_s, simulate_walk, simulate_with_controller, walk_options
+from .walk import for_body_step_s, played_cycle_s, simulate_walk, simulate_with_controller, walk_options
 
 # Every mechanism whose optimised design ships (data/prosthesis_<knee>.json), in table order.
 SHIPPED_PROSTHESES = {
@@ -57,7 +57,7 @@ def default_step_s(integrator: str, body: BodyScale = REFERENCE_BODY) -> float:
     sqrt(L/g), as the normal walk's is (:func:`~.walk.walk_options`): the step was
     tested on the reference subject.
     """
-    return _DEFAULT_STEP_S[integrator] * min(1.0, body.ratio("s", REFERENCE_BODY))
+    return for_body_step_s(_DEFAULT_STEP_S[integrator], body)
 
 
 @dataclass

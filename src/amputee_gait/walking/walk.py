@@ -45,9 +45,14 @@ def played_cycle_s(gait_model: GaitModel, reference: GaitReference, parameters: 
     return reference.for_body(gait_model.body).cycle_s
 
 
+def for_body_step_s(step_s: float, body: BodyScale) -> float:
+    """A step tested on the reference subject, shortened for a shorter body by its time unit sqrt(L/g), s."""
+    return step_s * min(1.0, body.ratio("s", REFERENCE_BODY))
+
+
 def default_walk_step_s(integrator: str, body: BodyScale = REFERENCE_BODY) -> float:
     """The normal walk's step with ``integrator`` unless one is asked for, s (see :func:`walk_options`)."""
-    return LARGEST_TESTED_STEP_S[integrator] * min(1.0, body.ratio("s", REFERENCE_BODY))
+    return for_body_step_s(LARGEST_TESTED_STEP_S[integrator], body)
 
 
 def walk_options(
