@@ -315,3 +315,32 @@ def test_a_walk_that_falls_at_the_check_step_is_charged_that_walks_fall_penalty(
     assert evaluation.metrics["fall_penalty_deg"] == 0.0
     expected = 100.0 * (1 - fallen.duration_s / (3 * cycle_s))
     assert evaluation.metrics["consistency_penalty_deg"] == pytest.approx(expected, rel=1e-9)
+
+
+def test_only_a_walk_below_checks_below_deg_is_walked_again(tmp_path, monkeypatch):
+    """The check walk is spared for a walk that already costs at least the threshold, and only for it."""
+    from amputee_gait.optimisation import normal
+
+    steps = []
+    real = normal.simulate_walk
+
+    def counting(gait_model, reference, parameters, options):
+        steps.append(options.dt_s)
+        return real(gait_model, reference, parameters, options)
+
+    monkeypatch.setattr(normal, "simulate_walk", counting)
+    text, k_knee = _shipped_gains_job("consistency_weight = 3.0\nconsistency_dt_s = 1e-3")
+    (tmp_path / "all.toml").write_text(text)
+    checked = load_job(tmp_path / "all.toml").problem.evaluate(np.array([k_knee]))
+    base = checked.cost - checked.metrics["consistency_penalty_deg"]
+    assert steps == [2e-3, 1e-3]
+    for below, walks in ((base, [2e-3]), (base * (1 + 1e-9), [2e-3, 1e-3])):
+        steps.clear()
+        text, _ = _shipped_gains_job(f"consistency_weight = 3.0\nconsistency_dt_s = 1e-3\nchecks_below_deg = {below!r}")
+        (tmp_path / "b.toml").write_text(text)
+        evaluation = load_job(tmp_path / "b.toml").problem.evaluate(np.array([k_knee]))
+        assert steps == walks
+        if len(walks) == 1:
+            assert evaluation.cost == base and "consistency_penalty_deg" not in evaluation.metrics
+        else:
+            assert evaluation.cost == checked.cost

@@ -173,7 +173,7 @@ def test_a_design_that_falls_unpushed_is_not_pushed(tmp_path):
 
 @pytest.mark.parametrize("setting", ["robustness_push_n_s = -1.0", "robustness_step_fraction = 0.0",
                                      "robustness_step_fraction = 1.5", "consistency_weight = -1.0",
-                                     "consistency_dt_s = 0.0", "consistency_dt_s = 1e-3",
+                                     "consistency_dt_s = 0.0", "consistency_dt_s = 1e-3", "checks_below_deg = 0.0",
                                      "robustness_smaller_push_fraction = -0.5",
                                      "robustness_smaller_push_fraction = 1.0"])
 def test_a_push_outside_its_range_is_refused_naming_the_field(tmp_path, setting):
@@ -207,6 +207,36 @@ def test_the_pushed_walks_are_walked_at_the_fraction_of_the_jobs_step(tmp_path, 
         tmp_path, monkeypatch, "robustness_push_n_s = 10.0\nrobustness_step_fraction = 0.5", "\ndt_s = 8e-4")
     assert evaluation.metrics["robustness_penalty_deg"] == 0.0
     assert [(args[5], args[-1]) for args in calls] == [(10.0, 4e-4), (-10.0, 4e-4)]  # impulse, dt_s
+
+
+def test_a_design_at_or_above_checks_below_deg_is_neither_pushed_nor_walked_with_rk4(tmp_path, monkeypatch):
+    """Below the threshold a design is pushed (and, surviving, walked with RK4); at it, neither, and it
+    costs its walk's figures alone, walked lazily or from all its parts at once."""
+    from amputee_gait.optimisation import prosthesis as design
+
+    rk4_walks = []
+    real = design.simulate_prosthesis
+
+    def counting(*args, **kwargs):
+        rk4_walks.append(kwargs["integrator"] == "rk4")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(design, "simulate_prosthesis", counting)
+    checks = "robustness_push_n_s = 10.0\nconsistency_weight = 3.0\nconsistency_dt_s = 2.5e-4"
+    plain, calls = _evaluate_with_stubbed_pushes(tmp_path, monkeypatch, checks)
+    assert len(calls) == 2 and rk4_walks == [False, True]
+    walk_cost = plain.metrics["difference_deg"] + plain.metrics["variability_penalty_deg"]
+    for below, checked in ((walk_cost * (1 + 1e-9), True), (walk_cost, False)):
+        rk4_walks.clear()
+        evaluation, calls = _evaluate_with_stubbed_pushes(tmp_path, monkeypatch, f"{checks}\nchecks_below_deg = {below!r}")
+        assert (len(calls) == 2, rk4_walks == [False, True]) == (checked, checked)
+        assert evaluation.cost == (plain.cost if checked else walk_cost)
+        assert ("robustness_penalty_deg" in evaluation.metrics) == checked
+        assert ("consistency_penalty_deg" in evaluation.metrics) == checked
+    problem = load_job(_job(tmp_path, TINY_JOB.replace("cycles = 2", "cycles = 4").replace(
+        "[simulation]", f"[cost]\n{checks}\nchecks_below_deg = {walk_cost!r}\n[simulation]"))).problem
+    x = [(p.low + p.high) / 2 for p in problem.free]
+    assert problem.combine(x, {name: problem.evaluate_part(x, name) for name in problem.parts(x)}) == evaluation
 
 
 def test_the_consistency_term_charges_the_change_of_the_figures_under_rk4(tmp_path):

@@ -220,3 +220,15 @@ def test_a_start_point_in_the_initial_population_bounds_the_result(tmp_path):
 def test_bad_start_points_are_refused(tmp_path, x0, message):
     with pytest.raises(ConfigError, match=message):
         _with_x0(tmp_path, x0)
+
+
+@pytest.mark.parametrize("below, warned", [(1e-6, True), (1.0, False)])
+def test_a_best_point_at_or_above_the_problems_checks_below_deg_is_warned_of(tmp_path, caplog, below, warned):
+    """The quadratic's optimum costs ~0; a problem whose checks stop below 1e-6 deg never checked it."""
+    problem = CountingProblem(quadratic_job(tmp_path).problem)
+    problem.checks_below_deg = below
+    job = dataclasses.replace(quadratic_job(tmp_path, maxfev=10), problem=problem)
+    with caplog.at_level("WARNING"):
+        result = run_job(job, out_dir=tmp_path / "run")
+    assert 1e-6 <= result["best_cost"] < 1.0
+    assert ("it was not checked" in caplog.text) == warned

@@ -79,7 +79,8 @@ class NormalGaitProblem:
     gains of cost 3.32 that walk 20 cycles at 2e-3 and 1e-3 s and fall within 2.1 s at
     5e-4 s and with RK4 at 1.25e-4 and 2.5e-4 s. The check walk is the linearly implicit
     step's at a quarter of the job's step, four times a walk's cost (RK4 at 2.5e-4 s would
-    be some 35 times).
+    be some 35 times). ``checks_below_deg`` spares it where it cannot matter: a walk
+    that costs that much before the check is far from the job's result, which is checked.
     """
 
     kind: ClassVar[str] = "normal"
@@ -95,12 +96,17 @@ class NormalGaitProblem:
     def free(self) -> tuple[FreeParameter, ...]:
         return self.parameterisation.free
 
+    @property
+    def checks_below_deg(self) -> float:
+        return self.weights.checks_below_deg
+
     def evaluate(self, x: np.ndarray) -> Evaluation:
         gait_model, reference = _load(self.model, self.reference)
         parameters = self.parameterisation.controller_parameters(x)
         cycle_s = played_cycle_s(gait_model, reference, parameters)
         cost, terms = self._walk_cost(gait_model, reference, parameters, cycle_s, self.dt_s)
-        if self.weights.consistency_weight > 0.0 and terms["fall_penalty_deg"] == 0.0:
+        if (self.weights.consistency_weight > 0.0 and terms["fall_penalty_deg"] == 0.0
+                and cost < self.weights.checks_below_deg):
             _, check = self._walk_cost(gait_model, reference, parameters, cycle_s, self.weights.consistency_dt_s)
             change = abs(check["tracking_deg"] - terms["tracking_deg"])
             penalty = check["fall_penalty_deg"] or self.weights.consistency_weight * change

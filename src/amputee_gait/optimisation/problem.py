@@ -62,6 +62,9 @@ class Problem(Protocol):
         ``parts(x)`` (their names), ``evaluate_part(x, name)`` and ``combine(x, results)``,
         which must give exactly ``evaluate(x)``: the evaluator then runs the parts of a
         batch smaller than its map's workers side by side (:class:`~.evaluator.CachedEvaluator`).
+
+        A problem whose cost spares its checks above a cost may say so as ``checks_below_deg``:
+        the job then warns when its best point was not checked.
         """
 
     def to_dict(self) -> dict:

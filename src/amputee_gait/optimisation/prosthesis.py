@@ -159,6 +159,10 @@ class ProsthesisCostWeights:
             picks one; a friction knee walked 10.9 deg at every linearly implicit step from
             1e-3 down to 1.25e-4 s and 12.5 deg with RK4 at 2.5e-4 s and below (and with the
             linearly implicit step at 6.25e-5 s). Pushes do not see it: both gaits survive them.
+        checks_below_deg: a design whose cost before the robustness and consistency terms is at
+            least this (deg) is neither pushed nor walked with RK4: those walks cost up to 20
+            times its walk, and a design that far from the job's result cannot become it;
+            inf (the default): every design that walks is checked.
     """
 
     knee_weight: float = 1.0
@@ -171,6 +175,7 @@ class ProsthesisCostWeights:
     robustness_smaller_push_fraction: float = 0.0
     consistency_weight: float = 0.0
     consistency_dt_s: float = 2.5e-4
+    checks_below_deg: float = math.inf
 
 
 @dataclass(frozen=True)
@@ -199,6 +204,10 @@ class ProsthesisDesignProblem:
         for parameter, value in zip(self.free, np.asarray(x, dtype=float).tolist(), strict=True):
             values[field_of(parameter.name)] = 10.0**value if parameter.name.startswith(LOG_PREFIX) else value
         return parameters_from(values)
+
+    @property
+    def checks_below_deg(self) -> float:
+        return self.weights.checks_below_deg
 
     def evaluate(self, x: np.ndarray) -> Evaluation:
         return self._evaluation(x, lambda name: self.evaluate_part(x, name))
@@ -277,9 +286,10 @@ class ProsthesisDesignProblem:
         # a fall vary by the fall itself, and charging them made a later fall cost more than an earlier one.
         variability = [v for v in walk["stride_variability_deg"] if math.isfinite(v)]
         unsettled = self.weights.variability_weight * max(variability, default=0.0) if penalty == 0 else 0.0
-        robustness = self._robustness_penalty(part) if penalty == 0 else {}
+        checked = penalty == 0 and difference + unsettled < self.weights.checks_below_deg
+        robustness = self._robustness_penalty(part) if checked else {}
         consistency = (self._consistency_penalty(part, walk)
-                       if penalty == 0 and robustness.get("robustness_penalty_deg", 0.0) == 0 else {})
+                       if checked and robustness.get("robustness_penalty_deg", 0.0) == 0 else {})
         metrics = {
             "difference_deg": difference,
             "fall_penalty_deg": penalty,
@@ -334,7 +344,10 @@ class ProsthesisDesignProblem:
                      "robustness_step_fraction": self.weights.robustness_step_fraction,
                      "robustness_smaller_push_fraction": self.weights.robustness_smaller_push_fraction,
                      "consistency_weight": self.weights.consistency_weight,
-                     "consistency_dt_s": self.weights.consistency_dt_s},
+                     "consistency_dt_s": self.weights.consistency_dt_s,
+                     # only when set: a job without it keeps the record (and the hash) it had
+                     **({} if math.isinf(self.weights.checks_below_deg)
+                        else {"checks_below_deg": self.weights.checks_below_deg})},
             "simulation": {"cycles": self.cycles, "integrator": self.integrator, "dt_s": self.dt_s},
         }
 
@@ -419,6 +432,7 @@ def parse_problem(root: Table, base_dir: Path) -> ProsthesisDesignProblem:
         consistency_weight=cost.number("consistency_weight", d.consistency_weight, minimum=0.0),
         consistency_dt_s=cost.number("consistency_dt_s", d.consistency_dt_s, positive=True,
                                      maximum=LARGEST_TESTED_STEP_S["rk4"]),
+        checks_below_deg=cost.number("checks_below_deg", d.checks_below_deg, positive=True),
     )
     cost.finish()
     if weights.knee_weight == weights.ankle_weight == 0.0:

@@ -66,6 +66,8 @@ class WalkCostWeights:
         consistency_weight: > 0: a walk that completes is walked again at ``consistency_dt_s`` (s)
             and costs this weight times the change of its tracking term (deg per deg), or that
             walk's fall penalty (see :class:`~.normal.NormalGaitProblem`).
+        checks_below_deg: only a walk whose cost before the consistency term is below this (deg)
+            is walked again; inf (the default): every walk that completes.
     """
 
     joint_weights: tuple[tuple[str, float], ...] = tuple((joint, 1.0) for joint in WEIGHTED_JOINTS)
@@ -77,8 +79,11 @@ class WalkCostWeights:
     grf_shape_weight_deg: float = 0.0
     consistency_weight: float = 0.0
     consistency_dt_s: float = 5e-4
+    checks_below_deg: float = math.inf
 
     def to_dict(self) -> dict:
+        # The threshold only when set: a job without it keeps the record (and the hash) it had.
+        below = {} if math.isinf(self.checks_below_deg) else {"checks_below_deg": self.checks_below_deg}
         return {
             "joint_weights": dict(self.joint_weights),
             "fall_penalty_deg": self.fall_penalty_deg,
@@ -89,6 +94,7 @@ class WalkCostWeights:
             "grf_shape_weight_deg": self.grf_shape_weight_deg,
             "consistency_weight": self.consistency_weight,
             "consistency_dt_s": self.consistency_dt_s,
+            **below,
         }
 
 
@@ -188,6 +194,7 @@ def parse_walk_cost(table: Table) -> WalkCostWeights:
         grf_shape_weight_deg=table.number("grf_shape_weight_deg", d.grf_shape_weight_deg, minimum=0.0),
         consistency_weight=table.number("consistency_weight", d.consistency_weight, minimum=0.0),
         consistency_dt_s=table.number("consistency_dt_s", d.consistency_dt_s, positive=True),
+        checks_below_deg=table.number("checks_below_deg", d.checks_below_deg, positive=True),
     )
     table.finish()
     return parsed
