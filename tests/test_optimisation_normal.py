@@ -344,3 +344,14 @@ def test_only_a_walk_below_checks_below_deg_is_walked_again(tmp_path, monkeypatc
             assert evaluation.cost == base and "consistency_penalty_deg" not in evaluation.metrics
         else:
             assert evaluation.cost == checked.cost
+
+
+def test_the_walk_and_its_check_walked_side_by_side_give_the_same_evaluation(tmp_path):
+    text, k_knee = _shipped_gains_job("consistency_weight = 3.0\nconsistency_dt_s = 1e-3")
+    (tmp_path / "job.toml").write_text(text)
+    problem = load_job(tmp_path / "job.toml").problem
+    x = np.array([k_knee])
+    assert problem.parts(x) == ("check", "walk")
+    by_parts = problem.combine(x, {name: problem.evaluate_part(x, name) for name in problem.parts(x)})
+    assert by_parts == problem.evaluate(x)
+    assert "consistency_penalty_deg" in by_parts.metrics

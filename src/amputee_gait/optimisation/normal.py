@@ -101,13 +101,34 @@ class NormalGaitProblem:
         return self.weights.checks_below_deg
 
     def evaluate(self, x: np.ndarray) -> Evaluation:
+        return self._evaluation(lambda name: self.evaluate_part(x, name))
+
+    def parts(self, x) -> tuple[str, ...]:
+        """The independent walks of ``x``'s evaluation: ``walk``, and ``check`` (the consistency walk).
+
+        :meth:`evaluate` walks the check only when the walk calls for it; a map with
+        workers to spare walks both at once and hands them to :meth:`combine`: the same evaluation.
+        """
+        return ("check", "walk") if self.weights.consistency_weight > 0.0 else ("walk",)
+
+    def combine(self, x, results: dict) -> Evaluation:
+        """The evaluation of ``x`` from its parts' results (``{name: evaluate_part(x, name)}``)."""
+        return self._evaluation(results.__getitem__)
+
+    def evaluate_part(self, x, name: str) -> tuple[float, dict]:
+        """One walk of ``x``'s evaluation (see :meth:`parts`): its cost and terms."""
         gait_model, reference = _load(self.model, self.reference)
         parameters = self.parameterisation.controller_parameters(x)
         cycle_s = played_cycle_s(gait_model, reference, parameters)
-        cost, terms = self._walk_cost(gait_model, reference, parameters, cycle_s, self.dt_s)
+        dt_s = self.dt_s if name == "walk" else self.weights.consistency_dt_s
+        return self._walk_cost(gait_model, reference, parameters, cycle_s, dt_s)
+
+    def _evaluation(self, part) -> Evaluation:
+        """The cost from the walks, ``part(name)`` giving each (walked now, or already)."""
+        cost, terms = part("walk")
         if (self.weights.consistency_weight > 0.0 and terms["fall_penalty_deg"] == 0.0
                 and cost < self.weights.checks_below_deg):
-            _, check = self._walk_cost(gait_model, reference, parameters, cycle_s, self.weights.consistency_dt_s)
+            _, check = part("check")
             change = abs(check["tracking_deg"] - terms["tracking_deg"])
             penalty = check["fall_penalty_deg"] or self.weights.consistency_weight * change
             terms = {**terms, "consistency_penalty_deg": penalty, "consistency_tracking_deg": check["tracking_deg"]}
