@@ -126,6 +126,8 @@ def test_the_job_hash_ignores_comments_and_the_output_folder_but_not_a_value(tmp
         ("[cost]", "[cost]\nconsistency_dt_s = 0", "cost.consistency_dt_s"),
         ("[cost]", "[cost]\nconsistency_weight = 5.0\nconsistency_dt_s = 4e-3", "cost.consistency_dt_s"),
         ("[cost]", "[cost]\nchecks_below_deg = 0.0", "cost.checks_below_deg"),
+        ("[cost]", "[cost]\nspeed_weight_deg = -1.0", "cost.speed_weight_deg"),
+        ("[cost]", "[cost]\nspeed_fraction = 0.0", "cost.speed_fraction"),
         ("cycles = 3", "cycles = 1", "simulation.cycles"),
         ("cycles = 3", "cycles = 3\nduration_s = 9.0", "simulation.duration_s"),
         ('name = "normal"', 'name = "no_such_model.urdf"', "model"),

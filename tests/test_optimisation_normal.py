@@ -355,3 +355,16 @@ def test_the_walk_and_its_check_walked_side_by_side_give_the_same_evaluation(tmp
     by_parts = problem.combine(x, {name: problem.evaluate_part(x, name) for name in problem.parts(x)})
     assert by_parts == problem.evaluate(x)
     assert "consistency_penalty_deg" in by_parts.metrics
+
+
+def test_the_speed_term_charges_the_walks_distance_from_its_fraction_of_the_reference_speed(tmp_path):
+    text, k_knee = _shipped_gains_job()
+    (tmp_path / "a.toml").write_text(text)
+    a = load_job(tmp_path / "a.toml").problem.evaluate(np.array([k_knee]))
+    ratio = a.metrics["mean_speed_m_s"] / load_reference().speed_m_s
+    assert 0.8 < ratio < 1.2  # the shipped walker walks near Winter's speed
+    for fraction in (0.75, 1.5):
+        text, _ = _shipped_gains_job(f"speed_weight_deg = 20.0\nspeed_fraction = {fraction}")
+        (tmp_path / "b.toml").write_text(text)
+        b = load_job(tmp_path / "b.toml").problem.evaluate(np.array([k_knee]))
+        assert b.cost - a.cost == pytest.approx(20.0 * abs(ratio - fraction), rel=1e-9)

@@ -4,7 +4,7 @@ All terms are in degrees, so they add up: ::
 
     cost = tracking_deg + fall_penalty_deg + w_effort * effort_rms_nm + w_residual * residual_hat_rms_nm
            + w_grf * max(0, peak_vertical_grf_bw - grf_peak_allowed_bw)
-           + w_shape * (1 - vertical_grf_correlation)
+           + w_shape * (1 - vertical_grf_correlation) + w_speed * |mean_speed / reference_speed - f_speed|
 
 * ``tracking_deg``: weighted mean, over the joints, of the stride-normalised RMS
   angle error over the cycles after the first (:func:`~amputee_gait.gait.metrics.compute_metrics`);
@@ -23,6 +23,12 @@ All terms are in degrees, so they add up: ::
 * ``vertical_grf_correlation``: of the stride-normalised vertical GRF with the
   reference's (:class:`~amputee_gait.gait.metrics.GaitMetrics`); a walk without
   one (no analysed stride) pays the weight in full.
+* ``mean_speed``: the hip's forward speed over the analysed strides, over the
+  reference's (scaled to the body), against a target fraction f_speed of it; a walk
+  without analysed strides pays the weight in full. Why a speed target: on a 2D model
+  (no pelvis rotation) the reference's angles give a shorter stride than its subjects
+  walked (``data/README``), so a walk at the reference's speed and cadence must swing
+  its hips wider than the reference.
 
 The normal job adds one more term (:mod:`.normal`, ``consistency_weight``): a
 walk that completes its cycles is walked again at ``consistency_dt_s`` with the
@@ -63,6 +69,9 @@ class WalkCostWeights:
         grf_peak_weight_deg_per_bw: weight of the vertical GRF peak's excess, deg per body weight.
         grf_peak_allowed_bw: vertical GRF peak that costs nothing, body weights.
         grf_shape_weight_deg: weight of one minus the vertical GRF's correlation with the reference's, deg.
+        speed_weight_deg: weight of the walk's speed's distance from ``speed_fraction`` of the
+            reference's, deg per reference speed.
+        speed_fraction: the speed that costs nothing, as a fraction of the reference's.
         consistency_weight: > 0: a walk that completes is walked again at ``consistency_dt_s`` (s)
             and costs this weight times the change of its tracking term (deg per deg), or that
             walk's fall penalty (see :class:`~.normal.NormalGaitProblem`).
@@ -77,13 +86,17 @@ class WalkCostWeights:
     grf_peak_weight_deg_per_bw: float = 0.0
     grf_peak_allowed_bw: float = 1.2
     grf_shape_weight_deg: float = 0.0
+    speed_weight_deg: float = 0.0
+    speed_fraction: float = 1.0
     consistency_weight: float = 0.0
     consistency_dt_s: float = 5e-4
     checks_below_deg: float = math.inf
 
     def to_dict(self) -> dict:
-        # The threshold only when set: a job without it keeps the record (and the hash) it had.
+        # The newer terms only when set: a job without them keeps the record (and the hash) it had.
         below = {} if math.isinf(self.checks_below_deg) else {"checks_below_deg": self.checks_below_deg}
+        speed = ({"speed_weight_deg": self.speed_weight_deg, "speed_fraction": self.speed_fraction}
+                 if self.speed_weight_deg > 0 else {})
         return {
             "joint_weights": dict(self.joint_weights),
             "fall_penalty_deg": self.fall_penalty_deg,
@@ -94,6 +107,7 @@ class WalkCostWeights:
             "grf_shape_weight_deg": self.grf_shape_weight_deg,
             "consistency_weight": self.consistency_weight,
             "consistency_dt_s": self.consistency_dt_s,
+            **speed,
             **below,
         }
 
@@ -129,10 +143,12 @@ def walk_cost(
     peak = metrics.peak_vertical_grf_bw if math.isfinite(metrics.peak_vertical_grf_bw) else 0.0
     correlation = metrics.vertical_grf_correlation
     shape = 1.0 - correlation if math.isfinite(correlation) else 1.0
+    speed = metrics.mean_speed_m_s / reference.speed_m_s if any(metrics.analysed_strides.values()) else math.nan
+    off_speed = abs(speed - weights.speed_fraction) if math.isfinite(speed) else 1.0
     cost = (tracking + penalty + weights.effort_weight_deg_per_nm * effort
             + weights.residual_hat_weight_deg_per_nm * residual
             + weights.grf_peak_weight_deg_per_bw * max(0.0, peak - weights.grf_peak_allowed_bw)
-            + weights.grf_shape_weight_deg * shape)
+            + weights.grf_shape_weight_deg * shape + weights.speed_weight_deg * off_speed)
     terms = {
         **walk_summary(result, metrics),
         "tracking_deg": tracking,
@@ -192,6 +208,8 @@ def parse_walk_cost(table: Table) -> WalkCostWeights:
                                                 minimum=0.0),
         grf_peak_allowed_bw=table.number("grf_peak_allowed_bw", d.grf_peak_allowed_bw, positive=True),
         grf_shape_weight_deg=table.number("grf_shape_weight_deg", d.grf_shape_weight_deg, minimum=0.0),
+        speed_weight_deg=table.number("speed_weight_deg", d.speed_weight_deg, minimum=0.0),
+        speed_fraction=table.number("speed_fraction", d.speed_fraction, positive=True),
         consistency_weight=table.number("consistency_weight", d.consistency_weight, minimum=0.0),
         consistency_dt_s=table.number("consistency_dt_s", d.consistency_dt_s, positive=True),
         checks_below_deg=table.number("checks_below_deg", d.checks_below_deg, positive=True),
