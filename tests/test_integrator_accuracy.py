@@ -132,8 +132,8 @@ def test_prosthesis_walks_default_to_the_linearly_implicit_step_at_1_ms():
 
 @pytest.mark.xfail(strict=True, reason=(
     "not met sample by sample by any shipped design, nor by RK4 at 5e-4 s: over 10 cycles the linearly implicit "
-    "walks at 1e-3 s differ from RK4 at 1.25e-4 s by 8.5 (hydraulic), 7.6 (elastic), 9.6 (MPK) and 12.8 deg "
-    "(friction), RK4 at 5e-4 s by 1.7, 7.9, 1.5 and 22.2 deg. The amputee's "
+    "walks at 1e-3 s differ from RK4 at 1.25e-4 s by 10.5 (hydraulic), 7.3 (elastic), 11.2 (MPK) and 3.3 deg "
+    "(friction), RK4 at 5e-4 s by 2.4, 7.3, 2.8 and 24.2 deg. The amputee's "
     "targets restart at each heel strike, so a step's error in a stride's length shifts every later sample in "
     "time; the designs' figures agree (the next test)"))
 @pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
@@ -155,8 +155,8 @@ def _same_figures(reference, walk, tolerance_deg=0.25):
 
 @pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
 def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_converged(kind):
-    # Measured over these 10 cycles: at most 0.21 deg apart (knee: hydraulic 10.84 vs 10.92, elastic 8.08 vs
-    # 7.93, MPK 6.90 vs 7.11, friction 12.31 vs 12.17; the ankles within 0.08). The jobs' consistency term
+    # Measured over these 10 cycles: at most 0.13 deg apart (knee: hydraulic 10.87 vs 10.94, elastic 8.09 vs
+    # 7.96, MPK 6.94 vs 7.00, friction 12.22 vs 12.15; the ankles within 0.08). The jobs' consistency term
     # keeps it so: without it the search's MPK (on earlier gains) was 0.32 deg apart and its friction knee 1.4.
     _same_figures(_prosthesis_walk(kind, RK4, REFERENCE_DT),
                   _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR)))
@@ -165,10 +165,10 @@ def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_conve
 @pytest.mark.parametrize("kind", [
     pytest.param(kind, marks=pytest.mark.xfail(strict=True, reason=(
         "why the prosthesis walks' default step is 1e-3 s: at the linearly implicit step's largest tested step, "
-        "2e-3 s, the shipped elastic and MPK designs walk their 10 cycles 8.40 and 6.62 deg from normal against "
-        "7.93 and 7.11 with RK4 at 1.25e-4 s (the hydraulic and friction designs' figures are within 0.23 deg; "
-        "on earlier gains the friction design was 0.41 deg off, and a hydraulic design fell in cycle 3)")))
-    if kind in ("elastic", "mpk")
+        "2e-3 s, the shipped elastic design falls, where RK4 at 1.25e-4 s walks its 10 cycles 7.96 deg from "
+        "normal (the hydraulic, MPK and friction designs' figures are within 0.23 deg; the previous elastic and "
+        "MPK designs were 0.47 and 0.49 deg off, and on earlier gains a hydraulic design fell in cycle 3)")))
+    if kind == "elastic"
     else kind
     for kind in sorted(SHIPPED_PROSTHESES)
 ])

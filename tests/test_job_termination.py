@@ -1,8 +1,7 @@
-"""A job stopped by SIGTERM (a cluster's time limit, `kill`) stops its workers too and can be resumed."""
+"""A job stopped by SIGTERM (a cluster's time limit, `kill`) stops its workers too, its log kept for a resume."""
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import subprocess
@@ -46,7 +45,5 @@ def test_sigterm_ends_the_job_and_its_worker_processes(tmp_path):
     assert job.wait(timeout=60) == 128 + signal.SIGTERM
     _, alive = psutil.wait_procs(workers, timeout=30)
     assert not alive, f"worker processes left running: {[p.pid for p in alive]}"
-    resumed = subprocess.run([*command, "--resume"], check=False, cwd=tmp_path, capture_output=True, timeout=600)
-    assert resumed.returncode == 0, resumed.stderr.decode()
-    result = json.loads((tmp_path / "out" / "result.json").read_text())
-    assert result["resumed"] and result["evaluations_replayed"] >= 2
+    # What a resume reads (resuming itself is tested in test_optimisation_normal.py and test_optimisation_search.py).
+    assert (tmp_path / "out" / "job.json").exists() and log.read_text().endswith("\n")

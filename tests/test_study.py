@@ -225,3 +225,21 @@ def test_a_dask_cluster_and_a_job_alone_reach_the_same_optima(killed_and_resumed
 def test_the_reports_figures_load_in_a_real_browser(killed_and_resumed, images_loaded):
     loaded, total = images_loaded(killed_and_resumed[0] / "report.html")
     assert total == 4 and loaded == total
+
+
+def test_a_walk_that_fell_has_no_symmetry_indices_in_the_table():
+    from amputee_gait.studies.study_table import markdown_study
+
+    def geometry(index, a, fell):
+        clinical = {"walking_speed_m_s": 1.5, "step_length_symmetry_pct": 399.5, "stance_time_symmetry_pct": -51.2,
+                    "min_toe_clearance_m": {"right": 0.028, "left": 0.01},
+                    "peak_swing_knee_flexion_deg": {"right": 70.0, "left": 60.0}}
+        return {"index": index, "varied": {"damper_a_m": a}, "fell": fell, "optimum": {"best_cost": 9.0},
+                "outcome": {"knee_mean_abs_diff_deg": 10.0, "ankle_mean_abs_diff_deg": 5.0, "clinical": clinical,
+                            "prosthetic_side": "right", "cycles_completed": 3 if fell else 20}}
+
+    document = {"vary": [{"name": "damper_a_m", "values": [0.02, 0.03]}], "best": 1, "worst": 0,
+                "geometries": [geometry(0, 0.02, True), geometry(1, 0.03, False)]}
+    fell, walked = markdown_study(document).splitlines()[2:]
+    assert "| n/a | n/a |" in fell and "399.5" not in fell and "| 1.50 |" in fell
+    assert "| 399.5 | -51.2 |" in walked

@@ -22,6 +22,7 @@ Job sections::
     robustness_smaller_push_fraction = 0.0  # > 0: also pushed both ways by this fraction of the impulse
     consistency_weight = 0.0      # > 0: a design that walks (and survives the pushes) is walked again with RK4
     consistency_dt_s = 2.5e-4     # at this step; x the larger change of its knee or ankle figure, deg per deg
+    checks_below_deg = inf        # only a design costing less than this before the two terms above gets them
     [simulation]
     cycles = 6
     integrator = "linearly_implicit"   # default (prosthesis_walk.DEFAULT_INTEGRATOR); see integration_settings.py

@@ -19,7 +19,7 @@ HEAT_MAP_MEASURES = ("design_cost", "knee_diff", "ankle_diff")
 
 
 def _value(measure, geometry: dict) -> float:
-    value = measure.read(geometry)
+    value = measure.value(geometry)
     return math.nan if value is None else value
 
 

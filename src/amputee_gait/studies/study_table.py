@@ -3,7 +3,9 @@
 Each measure reads one geometry's entry of ``study.json``: its optimum's design
 cost, its walk's knee and ankle differences from normal and clinical measures
 (:mod:`~amputee_gait.gait.clinical_measures`; P is the prosthetic side). A
-figure that cannot be computed (a walk that fell before a stride) is None.
+figure that cannot be computed (a walk that fell before a stride) is None, and so
+is a symmetry index of a walk that fell: its last steps are the fall's (a step SI
+of 400 % in a study of hydraulic lever arms), not the gait's.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ class Measure:
         column: table header, with its unit.
         read: the value from the geometry's ``study.json`` entry (None if missing).
         fmt: its format in the table.
+        steady: only a walk that did not fall has it.
     """
 
     key: str
@@ -33,6 +36,11 @@ class Measure:
     column: str
     read: Callable[[dict], float | None]
     fmt: str
+    steady: bool = False
+
+    def value(self, geometry: dict) -> float | None:
+        """The geometry's value, None where it has none."""
+        return None if self.steady and geometry["fell"] else self.read(geometry)
 
 
 def _number(value) -> float | None:
@@ -58,8 +66,8 @@ MEASURES = (
     Measure("ankle_diff", "prosthetic ankle vs normal (deg)", "ankle diff (deg)",
             lambda g: _number(g["outcome"]["ankle_mean_abs_diff_deg"]), ".1f"),
     Measure("speed", "walking speed (m/s)", "speed (m/s)", _clinical("walking_speed_m_s"), ".2f"),
-    Measure("step_si", "step length SI (%)", "step SI (%)", _clinical("step_length_symmetry_pct"), ".1f"),
-    Measure("stance_si", "stance time SI (%)", "stance SI (%)", _clinical("stance_time_symmetry_pct"), ".1f"),
+    Measure("step_si", "step length SI (%)", "step SI (%)", _clinical("step_length_symmetry_pct"), ".1f", True),
+    Measure("stance_si", "stance time SI (%)", "stance SI (%)", _clinical("stance_time_symmetry_pct"), ".1f", True),
     Measure("toe_clearance", "toe clearance P (mm)", "toe clearance P (mm)",
             _clinical("min_toe_clearance_m", per_side=True, scale=1e3), ".0f"),
     Measure("swing_knee_peak", "swing knee peak P (deg)", "swing knee peak P (deg)",
@@ -78,7 +86,7 @@ def study_rows(document: dict) -> list[tuple[str, ...]]:
         mark = " (best)" if g["index"] == document["best"] else " (worst)" if g["index"] == document["worst"] else ""
         values = [shown(g["varied"][f["name"]]) for f in document["vary"]]
         values[0] += mark
-        rows.append((*values, *(format_number(m.read(g), m.fmt) for m in MEASURES),
+        rows.append((*values, *(format_number(m.value(g), m.fmt) for m in MEASURES),
                      str(g["outcome"]["cycles_completed"]), "yes" if g["fell"] else "no"))
     return rows
 
