@@ -338,8 +338,10 @@ def test_only_a_walk_below_checks_below_deg_is_walked_again(tmp_path, monkeypatc
         steps.clear()
         text, _ = _shipped_gains_job(f"consistency_weight = 3.0\nconsistency_dt_s = 1e-3\nchecks_below_deg = {below!r}")
         (tmp_path / "b.toml").write_text(text)
-        evaluation = load_job(tmp_path / "b.toml").problem.evaluate(np.array([k_knee]))
+        problem = load_job(tmp_path / "b.toml").problem
+        evaluation = problem.evaluate(np.array([k_knee]))
         assert steps == walks
+        assert problem.skipped_checks(evaluation.metrics) == (len(walks) == 1)
         if len(walks) == 1:
             assert evaluation.cost == base and "consistency_penalty_deg" not in evaluation.metrics
         else:

@@ -237,6 +237,7 @@ def test_a_design_at_or_above_checks_below_deg_is_neither_pushed_nor_walked_with
         "[simulation]", f"[cost]\n{checks}\nchecks_below_deg = {walk_cost!r}\n[simulation]"))).problem
     x = [(p.low + p.high) / 2 for p in problem.free]
     assert problem.combine(x, {name: problem.evaluate_part(x, name) for name in problem.parts(x)}) == evaluation
+    assert problem.skipped_checks(evaluation.metrics) and not problem.skipped_checks(plain.metrics)
 
 
 def test_the_consistency_term_charges_the_change_of_the_figures_under_rk4(tmp_path):

@@ -222,13 +222,13 @@ def test_bad_start_points_are_refused(tmp_path, x0, message):
         _with_x0(tmp_path, x0)
 
 
-@pytest.mark.parametrize("below, warned", [(1e-6, True), (1.0, False)])
-def test_a_best_point_at_or_above_the_problems_checks_below_deg_is_warned_of(tmp_path, caplog, below, warned):
-    """The quadratic's optimum costs ~0; a problem whose checks stop below 1e-6 deg never checked it."""
+@pytest.mark.parametrize("skipped", [True, False])
+def test_a_best_point_whose_checks_were_skipped_is_warned_of(tmp_path, caplog, skipped):
     problem = CountingProblem(quadratic_job(tmp_path).problem)
-    problem.checks_below_deg = below
+    seen = []
+    problem.skipped_checks = lambda metrics: seen.append(metrics) or skipped
     job = dataclasses.replace(quadratic_job(tmp_path, maxfev=10), problem=problem)
     with caplog.at_level("WARNING"):
         result = run_job(job, out_dir=tmp_path / "run")
-    assert 1e-6 <= result["best_cost"] < 1.0
-    assert ("it was not checked" in caplog.text) == warned
+    assert seen == [result["best_metrics"]]
+    assert ("was not checked" in caplog.text) == skipped

@@ -96,9 +96,10 @@ class NormalGaitProblem:
     def free(self) -> tuple[FreeParameter, ...]:
         return self.parameterisation.free
 
-    @property
-    def checks_below_deg(self) -> float:
-        return self.weights.checks_below_deg
+    def skipped_checks(self, metrics: dict) -> bool:
+        """Whether a walk that completed was spared its consistency walk by ``checks_below_deg``."""
+        return (self.weights.consistency_weight > 0.0 and metrics.get("fall_penalty_deg") == 0.0
+                and "consistency_penalty_deg" not in metrics)
 
     def evaluate(self, x: np.ndarray) -> Evaluation:
         return self._evaluation(lambda name: self.evaluate_part(x, name))

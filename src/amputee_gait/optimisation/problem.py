@@ -63,8 +63,8 @@ class Problem(Protocol):
         which must give exactly ``evaluate(x)``: the evaluator then runs the parts of a
         batch smaller than its map's workers side by side (:class:`~.evaluator.CachedEvaluator`).
 
-        A problem whose cost spares its checks above a cost may say so as ``checks_below_deg``:
-        the job then warns when its best point was not checked.
+        A problem whose cost spares its checks above a cost may offer ``skipped_checks(metrics)``,
+        true for an evaluation whose checks were spared: the job then warns if its best point's were.
         """
 
     def to_dict(self) -> dict:

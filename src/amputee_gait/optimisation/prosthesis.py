@@ -206,9 +206,11 @@ class ProsthesisDesignProblem:
             values[field_of(parameter.name)] = 10.0**value if parameter.name.startswith(LOG_PREFIX) else value
         return parameters_from(values)
 
-    @property
-    def checks_below_deg(self) -> float:
-        return self.weights.checks_below_deg
+    def skipped_checks(self, metrics: dict) -> bool:
+        """Whether a design that walked was spared its pushes and RK4 walk by ``checks_below_deg``."""
+        checks = self.weights.robustness_push_n_s > 0.0 or self.weights.consistency_weight > 0.0
+        return (checks and metrics.get("fall_penalty_deg") == 0.0
+                and "robustness_penalty_deg" not in metrics and "consistency_penalty_deg" not in metrics)
 
     def evaluate(self, x: np.ndarray) -> Evaluation:
         return self._evaluation(x, lambda name: self.evaluate_part(x, name))

@@ -16,7 +16,6 @@ Its ``wall_time_s`` is this run's (since the resume, for a resumed one);
 from __future__ import annotations
 
 import logging
-import math
 import time
 from pathlib import Path
 
@@ -85,10 +84,9 @@ def run_job(
         best_cost, best_x = min(candidates, key=lambda c: c[0])
         evaluator(best_x)  # answered by the log (the optimisers report points they evaluated)
         best = evaluator.evaluation(best_x)
-        below = getattr(problem, "checks_below_deg", math.inf)
-        if best_cost >= below:
-            logger.warning("the best point costs %.4g, not below cost.checks_below_deg = %.4g: it was not checked;"
-                           " raise checks_below_deg and run the job again", best_cost, below)
+        if getattr(problem, "skipped_checks", lambda metrics: False)(best.metrics):
+            logger.warning("the best point (cost %.4g) was not checked: its cost before the checks is not below"
+                           " cost.checks_below_deg; raise it and run the job again", best_cost)
         n_evaluations = len(log.records)
         compute_time_s = sum(e.wall_time_s for e in log.records.values())
         n_replayed = log.n_replayed
