@@ -14,6 +14,11 @@ from amputee_gait.gait.reference import load_reference
 from amputee_gait.model.gait_model import load_model
 
 
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "long: takes seconds (long walks, subprocesses, a browser); -m 'not long' leaves it out")
+
+
 @pytest.fixture(scope="session")
 def gm():
     """The shipped normal biped (75 kg, 1.80 m)."""

@@ -86,6 +86,7 @@ def test_broken_gains_file_names_the_file_and_key(tmp_path, capsys):
     assert "not valid JSON" in capsys.readouterr().err
 
 
+@pytest.mark.long
 def test_bench_prints_one_json_object(capsys):
     assert main(["bench", "--json", "--walk-s", "0.2"]) == 0
     figures = json.loads(capsys.readouterr().out)

@@ -50,6 +50,7 @@ def _wait_for(condition, timeout_s: float, what: str) -> None:
         time.sleep(0.1)
 
 
+@pytest.mark.long
 def test_a_lost_scheduler_ends_the_job_in_one_line_saying_how_to_resume(tmp_path):
     address = f"tcp://127.0.0.1:{_free_port()}"
     job = tmp_path / "job.toml"

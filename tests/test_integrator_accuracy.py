@@ -13,8 +13,8 @@
 * Bad input: a step beyond an integrator's largest tested step is refused naming it;
   a non-finite state still ends the walk as ``diverged``.
 
-RK4 at 1.25e-4 s costs ~3 s per 10-cycle walk; each reference walk is simulated once
-per session (module-scoped, cached fixtures).
+RK4 at 1.25e-4 s costs ~3-5 s per 10-cycle walk; each reference walk is simulated once
+per session (cached, and the tests that share it on one xdist worker).
 """
 
 from __future__ import annotations
@@ -47,6 +47,18 @@ from amputee_gait.walking.walk import simulate_walk, walk_options
 REFERENCE_DT = 1.25e-4
 DEFAULT_DT = SimulationOptions().dt_s
 CYCLES = 10
+
+
+def _one_process_per_walk(group: str):
+    """Keep the tests that compare the same cached walks on one xdist worker (``--dist loadgroup``): each
+    RK4 reference walk at 1.25e-4 s (~3-5 s) is then simulated once per session, not once per worker."""
+    return pytest.mark.xdist_group(group)
+
+
+def _kinds(**marks):
+    """The shipped prosthesis kinds as parameters, each in its walks' group (``marks``: extra marks by kind)."""
+    return [pytest.param(kind, marks=[_one_process_per_walk(kind), *marks.get(kind, ())])
+            for kind in sorted(SHIPPED_PROSTHESES)]
 
 
 def test_the_default_is_the_linearly_implicit_step_at_2_ms():
@@ -89,6 +101,8 @@ def _same_walk(a, b):
     assert len(ma.strides["left"]) == len(mb.strides["left"])
 
 
+@pytest.mark.long
+@_one_process_per_walk("normal_residual")
 def test_normal_walk_at_the_default_step_is_within_a_quarter_degree_of_rk4():
     reference, default = _normal_walk(RK4, REFERENCE_DT), _normal_walk(LINEARLY_IMPLICIT, DEFAULT_DT)
     _same_walk(reference, default)
@@ -96,10 +110,12 @@ def test_normal_walk_at_the_default_step_is_within_a_quarter_degree_of_rk4():
     assert _max_leg_difference_deg(reference[0], default[0]) < 0.25
 
 
+@pytest.mark.long
 @pytest.mark.xfail(strict=True, reason=(
     "not met sample by sample by the self-balanced default walker: 12.2 deg at 2e-3 s. Its targets restart at "
     "each heel strike, so a step's error in a stride's length shifts every later sample in time; its gait "
     "figures agree (the next test)"))
+@_one_process_per_walk("normal_self_balanced")
 def test_self_balanced_walk_at_the_default_step_is_within_a_quarter_degree_of_rk4():
     reference = _normal_walk(RK4, REFERENCE_DT, None)
     default = _normal_walk(LINEARLY_IMPLICIT, DEFAULT_DT, None)
@@ -107,6 +123,8 @@ def test_self_balanced_walk_at_the_default_step_is_within_a_quarter_degree_of_rk
     assert _max_leg_difference_deg(reference[0], default[0]) < 0.25
 
 
+@pytest.mark.long
+@_one_process_per_walk("normal_self_balanced")
 def test_self_balanced_walks_gait_figures_at_the_default_step_are_within_a_quarter_degree_of_rk4():
     (ra, ma), (rb, mb) = _normal_walk(RK4, REFERENCE_DT, None), _normal_walk(LINEARLY_IMPLICIT, DEFAULT_DT, None)
     _same_walk((ra, ma), (rb, mb))
@@ -114,6 +132,8 @@ def test_self_balanced_walks_gait_figures_at_the_default_step_are_within_a_quart
         assert abs(mb.rms_error_deg[joint] - rms) < 0.25, joint
 
 
+@pytest.mark.long
+@_one_process_per_walk("normal_residual")
 def test_linearly_implicit_walk_converges_to_rk4_at_first_order():
     reference = _normal_walk(RK4, REFERENCE_DT)[0]
     errors = [_max_leg_difference_deg(reference, _normal_walk(LINEARLY_IMPLICIT, dt)[0])
@@ -130,13 +150,14 @@ def test_prosthesis_walks_default_to_the_linearly_implicit_step_at_1_ms():
     assert default_step_s(RK4) == LARGEST_TESTED_STEP_S[RK4]
 
 
+@pytest.mark.long
 @pytest.mark.xfail(strict=True, reason=(
     "not met sample by sample by any shipped design, nor by RK4 at 5e-4 s: over 10 cycles the linearly implicit "
     "walks at 1e-3 s differ from RK4 at 1.25e-4 s by 10.5 (hydraulic), 7.3 (elastic), 11.2 (MPK) and 3.3 deg "
     "(friction), RK4 at 5e-4 s by 2.4, 7.3, 2.8 and 24.2 deg. The amputee's "
     "targets restart at each heel strike, so a step's error in a stride's length shifts every later sample in "
     "time; the designs' figures agree (the next test)"))
-@pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
+@pytest.mark.parametrize("kind", _kinds())
 def test_prosthesis_walk_at_its_default_step_is_within_a_quarter_degree_of_rk4_converged(kind):
     reference = _prosthesis_walk(kind, RK4, REFERENCE_DT)
     default = _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR))
@@ -153,7 +174,8 @@ def _same_figures(reference, walk, tolerance_deg=0.25):
             assert abs(ma.mean_abs_error_deg[joint] - mb.mean_abs_error_deg[joint]) < tolerance_deg, joint
 
 
-@pytest.mark.parametrize("kind", sorted(SHIPPED_PROSTHESES))
+@pytest.mark.long
+@pytest.mark.parametrize("kind", _kinds())
 def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_converged(kind):
     # Measured over these 10 cycles: at most 0.13 deg apart (knee: hydraulic 10.87 vs 10.94, elastic 8.09 vs
     # 7.96, MPK 6.94 vs 7.00, friction 12.22 vs 12.15; the ankles within 0.08). The jobs' consistency term
@@ -162,16 +184,12 @@ def test_each_shipped_designs_figures_at_its_default_step_are_those_of_rk4_conve
                   _prosthesis_walk(kind, PROSTHESIS_INTEGRATOR, default_step_s(PROSTHESIS_INTEGRATOR)))
 
 
-@pytest.mark.parametrize("kind", [
-    pytest.param(kind, marks=pytest.mark.xfail(strict=True, reason=(
-        "why the prosthesis walks' default step is 1e-3 s: at the linearly implicit step's largest tested step, "
-        "2e-3 s, the shipped elastic design falls, where RK4 at 1.25e-4 s walks its 10 cycles 7.96 deg from "
-        "normal (the hydraulic, MPK and friction designs' figures are within 0.23 deg; the previous elastic and "
-        "MPK designs were 0.47 and 0.49 deg off, and on earlier gains a hydraulic design fell in cycle 3)")))
-    if kind == "elastic"
-    else kind
-    for kind in sorted(SHIPPED_PROSTHESES)
-])
+@pytest.mark.long
+@pytest.mark.parametrize("kind", _kinds(elastic=[pytest.mark.xfail(strict=True, reason=(
+    "why the prosthesis walks' default step is 1e-3 s: at the linearly implicit step's largest tested step, "
+    "2e-3 s, the shipped elastic design falls, where RK4 at 1.25e-4 s walks its 10 cycles 7.96 deg from "
+    "normal (the hydraulic, MPK and friction designs' figures are within 0.23 deg; the previous elastic and "
+    "MPK designs were 0.47 and 0.49 deg off, and on earlier gains a hydraulic design fell in cycle 3)"))]))
 def test_each_shipped_designs_figures_at_the_largest_linearly_implicit_step_are_those_of_rk4_converged(kind):
     _same_figures(_prosthesis_walk(kind, RK4, REFERENCE_DT), _prosthesis_walk(kind, LINEARLY_IMPLICIT, DEFAULT_DT))
 

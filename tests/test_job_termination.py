@@ -10,6 +10,7 @@ import textwrap
 import time
 
 import psutil
+import pytest
 
 JOB = textwrap.dedent("""\
     kind = "normal"
@@ -28,6 +29,7 @@ JOB = textwrap.dedent("""\
     """)
 
 
+@pytest.mark.long
 def test_sigterm_ends_the_job_and_its_worker_processes(tmp_path):
     (tmp_path / "job.toml").write_text(JOB)
     log = tmp_path / "out" / "evaluations.jsonl"

@@ -134,6 +134,7 @@ def test_the_gains_file_is_the_best_controller_and_simulate_reads_it(reference_r
     assert summary["controller"]["gains"]["stiffness_nm_per_rad"][1] == pytest.approx(best["k_knee"], rel=3e-16)
 
 
+@pytest.mark.long
 def test_a_job_killed_with_sigkill_resumes_to_the_uninterrupted_result(reference_run, job_file, tmp_path):
     out = tmp_path / "killed"
     command = [sys.executable, "-c", RUNNER, "optimise", "normal", "--job", str(job_file), "--out", str(out),

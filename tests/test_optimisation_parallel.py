@@ -38,6 +38,7 @@ def _square_after(x):
     return x * x
 
 
+@pytest.mark.long
 def test_every_back_end_yields_each_item_once_with_its_index():
     items = [3.0, 1.0, 4.0, 1.0, 5.0]
     with ProcessPoolMap(2) as pool:
@@ -52,6 +53,7 @@ def test_a_process_pool_gives_the_serial_result(tmp_path, serial_result):
     assert result["backend"] == "process pool, 2 workers"
 
 
+@pytest.mark.long
 def test_a_dask_local_cluster_gives_the_serial_result(tmp_path, serial_result):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",

@@ -209,6 +209,7 @@ def test_the_pushed_walks_are_walked_at_the_fraction_of_the_jobs_step(tmp_path, 
     assert [(args[5], args[-1]) for args in calls] == [(10.0, 4e-4), (-10.0, 4e-4)]  # impulse, dt_s
 
 
+@pytest.mark.long
 def test_a_design_at_or_above_checks_below_deg_is_neither_pushed_nor_walked_with_rk4(tmp_path, monkeypatch):
     """Below the threshold a design is pushed (and, surviving, walked with RK4); at it, neither, and it
     costs its walk's figures alone, walked lazily or from all its parts at once."""
@@ -222,7 +223,7 @@ def test_a_design_at_or_above_checks_below_deg_is_neither_pushed_nor_walked_with
         return real(*args, **kwargs)
 
     monkeypatch.setattr(design, "simulate_prosthesis", counting)
-    checks = "robustness_push_n_s = 10.0\nconsistency_weight = 3.0\nconsistency_dt_s = 2.5e-4"
+    checks = "robustness_push_n_s = 10.0\nconsistency_weight = 3.0\nconsistency_dt_s = 5e-4"
     plain, calls = _evaluate_with_stubbed_pushes(tmp_path, monkeypatch, checks)
     assert len(calls) == 2 and rk4_walks == [False, True]
     walk_cost = plain.metrics["difference_deg"] + plain.metrics["variability_penalty_deg"]
@@ -318,13 +319,14 @@ def _evaluated(problem, evaluation_map, x, log_path):
         return cost, evaluator.evaluation(np.array(x, dtype=float))
 
 
+@pytest.mark.long
 def test_a_single_design_is_walked_walk_by_walk_side_by_side_to_the_same_evaluation(tmp_path):
     """With workers to spare, the local refinement's one point is its walk, four pushed walks and its RK4 walk,
     run at once and combined: the cost and every logged metric the lazy evaluation's, to the bit; a design
     that falls unpushed too (its speculative walks discarded), and one the problem refuses."""
     job = TINY_JOB.replace("cycles = 2", "cycles = 4").replace("[simulation]", (
         "[cost]\nrobustness_push_n_s = 10.0\nrobustness_smaller_push_fraction = 0.5\nconsistency_weight = 5.0\n"
-        "[simulation]"))
+        "consistency_dt_s = 5e-4\n[simulation]"))  # RK4's largest tested step: this test is not about the step
     problem = load_job(_job(tmp_path, job)).problem
     walking = [(p.low + p.high) / 2 for p in problem.free]
     falling = [problem.free[0].low, 1.0]  # a limp ankle: the amputee falls
@@ -341,10 +343,12 @@ def test_a_single_design_is_walked_walk_by_walk_side_by_side_to_the_same_evaluat
     assert problem.parts(np.array([problem.free[0].low, -1.0])) == ()  # refused: nothing to walk
 
 
+@pytest.mark.long
 def test_the_walks_of_one_design_run_in_a_process_pool_and_combine_to_its_evaluation(tmp_path):
     from amputee_gait.optimisation.parallel import ProcessPoolMap
 
-    job = TINY_JOB.replace("[simulation]", "[cost]\nrobustness_push_n_s = 10.0\nconsistency_weight = 5.0\n[simulation]")
+    job = TINY_JOB.replace("[simulation]", "[cost]\nrobustness_push_n_s = 10.0\nconsistency_weight = 5.0\n"
+                                          "consistency_dt_s = 5e-4\n[simulation]")
     problem = load_job(_job(tmp_path, job)).problem
     x = [(p.low + p.high) / 2 for p in problem.free]
     with ProcessPoolMap(2) as pool:

@@ -130,6 +130,7 @@ def test_a_push_longer_than_the_walk_after_it_is_refused_in_one_line(tmp_path, c
     assert not (tmp_path / "p").exists()
 
 
+@pytest.mark.long
 def test_the_push_command_reports_each_walk_and_says_the_push_is_a_world_force(tmp_path, capsys):
     out = tmp_path / "push"
     assert main(["push", "--out", str(out), "--max-impulse-n-s", "4", "--scan-step-n-s", "4", "--resolution-n-s", "3",

@@ -50,6 +50,7 @@ def _listening_ports(processes) -> set[int]:
     return {c.laddr.port for p in processes for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN}
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("ending", ["Ctrl-C", "SIGINT", "SIGTERM", "SIGHUP", "parent dies"])
 def test_the_server_stops_with_the_command(walk_dir, ending):
     replay = [COMMAND, "replay", str(walk_dir), "--style", "primitives"]

@@ -7,11 +7,16 @@ import re
 import shutil
 
 import pytest
+from matplotlib.figure import Figure
 
 from amputee_gait.cli import main
 from amputee_gait.errors import ConfigError
 from amputee_gait.io import DATA_DIR
 from amputee_gait.walking.prosthesis_walk import SHIPPED_PROSTHESES, load_prosthesis_parameters
+
+# The tests that read the module's study fixture run on one xdist worker (--dist loadgroup): spread
+# over both, each worker made the fixture itself (~14 s).
+SHARES_ITS_STUDY = pytest.mark.xdist_group("reproduce_study")
 
 
 @pytest.fixture(scope="module")
@@ -21,6 +26,8 @@ def study(tmp_path_factory):
     return out
 
 
+@pytest.mark.long
+@SHARES_ITS_STUDY
 def test_the_study_writes_the_comparison_and_every_walk(study):
     comparison = json.loads((study / "comparison.json").read_text())
     assert set(comparison["prostheses"]) == set(SHIPPED_PROSTHESES)
@@ -33,6 +40,8 @@ def test_the_study_writes_the_comparison_and_every_walk(study):
     assert comparison["prostheses"]["mpk"]["paper_knee_mean_abs_diff_deg"] is None
 
 
+@pytest.mark.long
+@SHARES_ITS_STUDY
 def test_the_report_links_its_figures_replay_and_table(study):
     page = (study / "report.html").read_text()
     images = re.findall(r'<img src="([^"]+)"', page)
@@ -45,6 +54,8 @@ def test_the_report_links_its_figures_replay_and_table(study):
     assert "http://" not in page and "https://" not in page  # opens offline
 
 
+@pytest.mark.long
+@SHARES_ITS_STUDY
 def test_the_reports_images_load_in_a_real_browser(study, images_loaded):
     loaded, total = images_loaded(study / "report.html")
     assert total >= 8 and loaded == total
@@ -92,6 +103,7 @@ maxfev = 0
 """
 
 
+@pytest.mark.long
 def test_from_scratch_reruns_every_job_and_uses_their_results(tmp_path, monkeypatch):
     from amputee_gait import report
 
@@ -101,6 +113,9 @@ def test_from_scratch_reruns_every_job_and_uses_their_results(tmp_path, monkeypa
     for knee in SHIPPED_PROSTHESES:
         (jobs / f"prosthesis_{knee}.toml").write_text(TINY_PROSTHESIS)
     monkeypatch.setattr(report, "JOBS_DIR", jobs)
+    # This test is about the jobs and the results they hand on; the figures are drawn and checked by the
+    # tests of the shipped study above. Drawing them (13 figures, two formats) took half of its 16 s.
+    monkeypatch.setattr(Figure, "savefig", lambda self, file, **kwargs: file.write(b""))
     out = tmp_path / "study"
     comparison = report.reproduce(out, cycles=2, from_scratch=True, workers=1, show_progress=False)
     for knee in SHIPPED_PROSTHESES:

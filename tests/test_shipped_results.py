@@ -23,6 +23,7 @@ SHIPPED = [
 ]
 
 
+@pytest.mark.long
 @pytest.mark.parametrize(("job_file", "result_file"), SHIPPED)
 def test_the_shipped_result_recomputes_its_recorded_cost(job_file, result_file):
     job = load_job(JOBS_DIR / job_file)

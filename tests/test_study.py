@@ -127,6 +127,11 @@ def test_a_fields_valid_range_is_the_geometry_that_fits():
     assert valid_range("pylon_length_m", values, legs, ()) == "0.05 m or more"
 
 
+# The tests that read the module's killed_and_resumed fixture run on one xdist worker (--dist loadgroup): spread
+# over both, each worker made the fixture itself (~14 s).
+SHARES_ITS_STUDY = pytest.mark.xdist_group("killed_study")
+
+
 @pytest.fixture(scope="module")
 def killed_and_resumed(job_file, tmp_path_factory):
     """The study through the installed command, killed with SIGKILL mid-way, then resumed on a process pool.
@@ -159,6 +164,8 @@ def killed_and_resumed(job_file, tmp_path_factory):
     return out, before, finished.stdout
 
 
+@pytest.mark.long
+@SHARES_ITS_STUDY
 def test_a_killed_study_resumes_without_rerunning_a_finished_evaluation(killed_and_resumed):
     out, before, _ = killed_and_resumed
     for folder, lines in before.items():
@@ -168,6 +175,8 @@ def test_a_killed_study_resumes_without_rerunning_a_finished_evaluation(killed_a
         assert result["evaluations_run"] == result["n_evaluations"] - result["evaluations_replayed"]
 
 
+@pytest.mark.long
+@SHARES_ITS_STUDY
 def test_the_study_writes_its_results_table_figures_and_report(killed_and_resumed):
     out, _, stdout = killed_and_resumed
     document = json.loads((out / "study.json").read_text())
@@ -198,6 +207,8 @@ def test_the_study_writes_its_results_table_figures_and_report(killed_and_resume
     assert "http://" not in page and "https://" not in page  # opens offline
 
 
+@pytest.mark.long
+@SHARES_ITS_STUDY
 def test_a_resume_of_another_study_is_refused(killed_and_resumed, job_file, capsys):
     out, _, _ = killed_and_resumed
     argv = study_argv(job_file, out, "--resume")
@@ -206,6 +217,8 @@ def test_a_resume_of_another_study_is_refused(killed_and_resumed, job_file, caps
     refused(study_argv(job_file, out), capsys, "is not empty", "--resume")
 
 
+@pytest.mark.long
+@SHARES_ITS_STUDY
 def test_a_dask_cluster_and_a_job_alone_reach_the_same_optima(killed_and_resumed, job_file, tmp_path):
     distributed = pytest.importorskip("distributed")
     out = tmp_path / "dask"
@@ -222,6 +235,8 @@ def test_a_dask_cluster_and_a_job_alone_reach_the_same_optima(killed_and_resumed
         assert alone[key] == in_study[key], key
 
 
+@pytest.mark.long
+@SHARES_ITS_STUDY
 def test_the_reports_figures_load_in_a_real_browser(killed_and_resumed, images_loaded):
     loaded, total = images_loaded(killed_and_resumed[0] / "report.html")
     assert total == 4 and loaded == total

@@ -153,6 +153,7 @@ def walk_dir(tmp_path_factory):
     return out
 
 
+@pytest.mark.long
 def test_plot_writes_the_run_figures(walk_dir, tmp_path, capsys):
     assert run_command(["plot", str(walk_dir)]) == 0
     for name in ("joint_angles", "stick_figure", "grf"):

@@ -212,6 +212,7 @@ def _pixels_of_hue(image: np.ndarray, rgb, tolerance_deg: float = 12.0) -> int:
     return int(np.count_nonzero((distance < tolerance_deg) & (hsv[:, :, 1] > 0.3) & (hsv[:, :, 2] > 0.2)))
 
 
+@pytest.mark.long
 @pytest.mark.skipif(_chromium() is None, reason="chromium is not installed (CI installs it: see .ci/run)")
 def test_replay_html_draws_the_walkers_in_a_real_browser(walk_dir, tmp_path):
     page = tmp_path / "replay.html"
