@@ -3,12 +3,18 @@ headless browser's count of the images an HTML page loaded."""
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
+
+# As the command does (entry_point.py), before NumPy loads: one BLAS thread. The walks' linear algebra is
+# 9x9, and each of the two test workers starting a pool of OpenBLAS threads per core made the suite take
+# 110-117 s instead of 99 s (and 180-190 s of CPU instead of 158).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from amputee_gait.gait.reference import load_reference
 from amputee_gait.model.gait_model import load_model
