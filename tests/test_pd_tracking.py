@@ -177,10 +177,41 @@ def test_shipped_gains_walk_five_cycles_close_to_the_reference(gm, ref):
     assert result.status == "completed", result.reason
     assert metrics.cycles_completed == 5
     # Regression bounds on figures checked by eye against the reference (README, issue note). The
-    # self-balanced walker's hips swing wider than Winter's (measured over 20 cycles: hip 6.1/6.4, knee
-    # 1.6/2.6, ankle 4.2/4.3 deg right/left).
+    # self-balanced walker's hips swing wider than Winter's (measured over 20 cycles: hip 5.6/5.6, knee
+    # 1.1/1.1, ankle 2.9/2.9 deg right/left; the next test says why the hip does).
     bounds = {"hip": 7.0, "knee": 3.5, "ankle": 5.0}
     for joint, rms in metrics.rms_error_deg.items():
         assert rms < bounds[joint.split("_")[1]], joint
-    assert 0.7 < metrics.mean_speed_m_s < 1.5  # the self-balanced walker: 1.40 m/s
+    assert 0.7 < metrics.mean_speed_m_s < 1.5  # the self-balanced walker: 1.36 m/s
     assert abs(metrics.stride_time_s - ref.cycle_s) < 0.1
+
+
+def test_the_shipped_walkers_thigh_swings_as_winters_textbook_subjects_thigh(gm, ref):
+    """Why its hip is 5.6 deg RMS from Winter (1991)'s and not within 3 (README, "Self-balanced walking").
+
+    Winter (1991)'s hip column (33 deg of range) cannot be the thigh's swing: his subjects strode 1.51 m,
+    2.77 leg lengths per radian of it. Winter's appendix subject, whose hip column is the thigh against
+    vertical (43 deg), strode 1.96 leg lengths per radian of his. The walker's thigh against vertical (its
+    hip flexion less the HAT's forward lean) strides as his does (1.93 right, 1.89 left) and is 2.95 (right)
+    and 3.19 deg (left) RMS from his curve, 5.10 and 5.35 from Winter (1991)'s hip column.
+    """
+    from amputee_gait.gait.reference import load_reference
+    from amputee_gait.visualisation.gait_cycles import PERCENT, cycle_curves
+
+    textbook = load_reference("winter_a1")
+    params = load_gains()
+    result = simulate_walk(gm, ref, params, SimulationOptions(duration_s=21 * params.cycle_s, stop_after_strides=20))
+    metrics = compute_metrics(result, ref, gm.total_mass_kg)
+    assert metrics.cycles_completed == 20
+    leg_m = gm.body.leg_length_m
+    pitch = result.q[:, result.column("root_pitch")]
+    textbook_thigh = np.degrees(textbook.angles(PERCENT / 100.0)[0])  # each leg from its own heel strike
+    textbook_per_rad = textbook.speed_m_s * textbook.cycle_s / (leg_m * np.radians(np.ptp(textbook_thigh)))
+    for side in ("right", "left"):
+        thigh = cycle_curves(result, np.degrees(result.q[:, result.column(f"{side}_hip")] - pitch),
+                             metrics.strides[side]).mean
+        assert np.sqrt(np.mean((thigh - textbook_thigh) ** 2)) < 3.5, side
+        walker_per_rad = metrics.mean_speed_m_s * metrics.stride_time_s / (leg_m * np.radians(np.ptp(thigh)))
+        assert walker_per_rad == pytest.approx(textbook_per_rad, rel=0.1), side
+    hip_range = np.ptp(np.degrees(ref.angles(PERCENT / 100.0)[0]))
+    assert ref.speed_m_s * ref.cycle_s / (leg_m * np.radians(hip_range)) > 1.3 * walker_per_rad
