@@ -13,7 +13,7 @@ import pytest
 
 # As the command does (entry_point.py), before NumPy loads: one BLAS thread. The walks' linear algebra is
 # 9x9, and each of the two test workers starting a pool of OpenBLAS threads per core made the suite take
-# 110-117 s instead of 99 s (and 180-190 s of CPU instead of 158).
+# 110-117 s instead of 89-99 s (and 180-190 s of CPU instead of 141-158).
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from amputee_gait.gait.reference import load_reference
