@@ -28,7 +28,7 @@ LAYERS = (
     ("optimisation", "visualisation"),  # jobs over walks; replays and figures of walks
     ("studies",),  # many designs: geometry sweeps that re-optimise each geometry
     ("report", "bench", "mujoco_anchor", "cli"),  # the study, the benchmark (MuJoCo as its anchor), the command line
-    ("entry_point",),  # the console command: process settings before NumPy loads, then the command line
+    ("entry_point", "__main__"),  # the console command and `python -m amputee_gait`: process settings before NumPy, then the CLI
 )
 
 

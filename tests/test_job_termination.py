@@ -33,7 +33,7 @@ JOB = textwrap.dedent("""\
 def test_sigterm_ends_the_job_and_its_worker_processes(tmp_path):
     (tmp_path / "job.toml").write_text(JOB)
     log = tmp_path / "out" / "evaluations.jsonl"
-    command = [sys.executable, "-c", "from amputee_gait.entry_point import main; raise SystemExit(main())",
+    command = [sys.executable, "-m", "amputee_gait",  # the command, as where its script is not on PATH
                "optimise", "normal", "--job", "job.toml", "--out", "out", "--workers", "2", "--quiet"]
     job = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 60

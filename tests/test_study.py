@@ -141,7 +141,7 @@ def killed_and_resumed(job_file, tmp_path_factory):
     """
     out = tmp_path_factory.mktemp("killed") / "study"
     command = shutil.which("amputee-gait", path=str(Path(sys.executable).parent))
-    argv = [*([command] if command else [sys.executable, "-m", "amputee_gait.cli"]), *study_argv(job_file, out)]
+    argv = [*([command] if command else [sys.executable, "-m", "amputee_gait"]), *study_argv(job_file, out)]
     # Its own process group, so the kill takes the pool's workers too, as a batch system's would.
     process = subprocess.Popen(argv, start_new_session=True, stderr=subprocess.PIPE, cwd=out.parent)
     deadline = time.monotonic() + 60
