@@ -190,8 +190,8 @@ def test_the_shipped_walkers_thigh_swings_as_winters_textbook_subjects_thigh(gm,
     """Why its hip is 5.6 deg RMS from Winter (1991)'s and not within 3 (README, "Self-balanced walking").
 
     Winter (1991)'s hip column (33 deg of range) cannot be the thigh's swing: his subjects strode 1.51 m,
-    2.77 leg lengths per radian of it. Winter's appendix subject, whose hip column is the thigh against
-    vertical (43 deg), strode 1.96 leg lengths per radian of his. The walker's thigh against vertical (its
+    2.76 leg lengths per radian of it. Winter's appendix subject, whose hip column is the thigh against
+    vertical (43 deg), strode 1.97 leg lengths per radian of his. The walker's thigh against vertical (its
     hip flexion less the HAT's forward lean) strides as his does (1.93 right, 1.89 left) and is 2.95 (right)
     and 3.19 deg (left) RMS from his curve, 5.10 and 5.35 from Winter (1991)'s hip column.
     """

@@ -1,0 +1,89 @@
+"""The shipped walker's thigh against vertical beside two sources: why its hip misses Winter (1991) by 5.6 deg.
+
+    python tools/plot_thigh_sources.py [--out docs/thigh_sources.png] [--cycles 20]
+
+Walks the shipped normal gains (as ``amputee-gait simulate``) and draws, over the
+gait cycle, the walker's right and left thigh against vertical (hip flexion less
+the HAT's forward lean, mean over the analysed strides), Winter's appendix
+subject's hip column (Table A.1: the thigh against vertical) and Winter (1991)'s
+hip column, each with its stride per radian of range in leg lengths. It prints
+the RMS differences; ``tests/test_pd_tracking.py`` asserts them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from io import BytesIO
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from amputee_gait.control.gains_file import load_gains
+from amputee_gait.dynamics.simulation import SimulationOptions
+from amputee_gait.gait.metrics import compute_metrics
+from amputee_gait.gait.reference import load_reference
+from amputee_gait.io import atomic_write_bytes
+from amputee_gait.model.gait_model import load_model
+from amputee_gait.visualisation.figures import DPI
+from amputee_gait.visualisation.gait_cycles import PERCENT, cycle_curves
+from amputee_gait.walking.walk import simulate_walk
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=Path, default=Path("docs/thigh_sources.png"))
+    parser.add_argument("--cycles", type=int, default=20)
+    args = parser.parse_args(argv)
+    if args.cycles < 3:
+        print("plot_thigh_sources: --cycles must be at least 3 (the first cycle is not analysed)", file=sys.stderr)
+        return 2
+    gm, params = load_model("normal"), load_gains()
+    winter, textbook = load_reference("winter1991"), load_reference("winter_a1")
+    result = simulate_walk(gm, winter, params, SimulationOptions(duration_s=(args.cycles + 1) * params.cycle_s,
+                                                                  stop_after_strides=args.cycles))
+    metrics = compute_metrics(result, winter, gm.total_mass_kg)
+    leg_m = gm.body.leg_length_m
+    pitch = result.q[:, result.column("root_pitch")]
+
+    def per_radian(stride_m: float, curve_deg: np.ndarray) -> float:
+        return stride_m / (leg_m * np.radians(np.ptp(curve_deg)))
+
+    fig = Figure(figsize=(7.5, 4.2), layout="constrained")
+    ax = fig.subplots()
+    sources = [(textbook, "Winter Table A.1, thigh vs vertical", "tab:green", "--"),
+               (winter, "Winter (1991), hip column", "0.35", ":")]
+    source_curves = {}
+    for ref, label, colour, style in sources:
+        curve = np.degrees(ref.angles(PERCENT / 100.0)[0])
+        source_curves[ref.name] = curve
+        ax.plot(PERCENT, curve, color=colour, linestyle=style, linewidth=1.8,
+                label=f"{label}: {per_radian(ref.speed_m_s * ref.cycle_s, curve):.2f} leg lengths of stride per rad")
+    stride_m = metrics.mean_speed_m_s * metrics.stride_time_s
+    for side, colour in (("right", "tab:red"), ("left", "tab:blue")):
+        curves = cycle_curves(result, np.degrees(result.q[:, result.column(f"{side}_hip")] - pitch),
+                              metrics.strides[side])
+        thigh = curves.mean
+        rms = {name: float(np.sqrt(np.mean((thigh - curve) ** 2))) for name, curve in source_curves.items()}
+        print(f"{side} thigh, {curves.n_strides} strides: RMS {rms['winter_a1']:.2f} deg from Table A.1's,"
+              f" {rms['winter1991']:.2f} from Winter (1991)'s hip; {per_radian(stride_m, thigh):.2f} leg lengths"
+              " per rad")
+        ax.plot(PERCENT, thigh, color=colour, linewidth=1.6,
+                label=f"walker's {side} thigh vs vertical: {per_radian(stride_m, thigh):.2f} per rad,"
+                      f" {rms['winter_a1']:.1f}° RMS from A.1")
+    ax.set_xlabel("gait cycle (%)")
+    ax.set_ylabel("flexion (deg, + forward)")
+    ax.set_xlim(0, 100)
+    ax.grid(True, color="0.9")
+    ax.legend(fontsize=7.5, loc="upper center")
+    ax.set_title("The shipped walker's thighs, a thigh-vs-vertical source and Winter (1991)'s hip", fontsize=10)
+    buffer = BytesIO()
+    fig.savefig(buffer, format=args.out.suffix.lstrip(".") or "png", dpi=DPI)
+    atomic_write_bytes(args.out, buffer.getvalue())
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
