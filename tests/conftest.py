@@ -3,10 +3,12 @@ headless browser's count of the images an HTML page loaded."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import re
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -23,6 +25,21 @@ from amputee_gait.model.gait_model import load_model
 def pytest_configure(config):
     config.addinivalue_line(
         "markers", "long: takes seconds (long walks, subprocesses, a browser); -m 'not long' leaves it out")
+
+
+@pytest.fixture(scope="session")
+def load_tool():
+    """A function: the script ``tools/<name>.py`` as a module (registered, so its dataclasses work)."""
+    tools = Path(__file__).resolve().parents[1] / "tools"
+
+    def load(name: str):
+        spec = importlib.util.spec_from_file_location(f"tools_{name}", tools / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module
+        spec.loader.exec_module(module)
+        return module
+
+    return load
 
 
 @pytest.fixture(scope="session")

@@ -186,7 +186,7 @@ def test_shipped_gains_walk_five_cycles_close_to_the_reference(gm, ref):
     assert abs(metrics.stride_time_s - ref.cycle_s) < 0.1
 
 
-def test_the_shipped_walkers_thigh_swings_as_winters_textbook_subjects_thigh(gm, ref):
+def test_the_shipped_walkers_thigh_swings_as_winters_textbook_subjects_thigh(load_tool):
     """Why its hip is 5.6 deg RMS from Winter (1991)'s and not within 3 (README, "Self-balanced walking").
 
     Winter (1991)'s hip column (33 deg of range) cannot be the thigh's swing: his subjects strode 1.51 m,
@@ -195,23 +195,9 @@ def test_the_shipped_walkers_thigh_swings_as_winters_textbook_subjects_thigh(gm,
     hip flexion less the HAT's forward lean) strides as his does (1.93 right, 1.89 left) and is 2.95 (right)
     and 3.19 deg (left) RMS from his curve, 5.10 and 5.35 from Winter (1991)'s hip column.
     """
-    from amputee_gait.gait.reference import load_reference
-    from amputee_gait.visualisation.gait_cycles import PERCENT, cycle_curves
-
-    textbook = load_reference("winter_a1")
-    params = load_gains()
-    result = simulate_walk(gm, ref, params, SimulationOptions(duration_s=21 * params.cycle_s, stop_after_strides=20))
-    metrics = compute_metrics(result, ref, gm.total_mass_kg)
-    assert metrics.cycles_completed == 20
-    leg_m = gm.body.leg_length_m
-    pitch = result.q[:, result.column("root_pitch")]
-    textbook_thigh = np.degrees(textbook.angles(PERCENT / 100.0)[0])  # each leg from its own heel strike
-    textbook_per_rad = textbook.speed_m_s * textbook.cycle_s / (leg_m * np.radians(np.ptp(textbook_thigh)))
-    for side in ("right", "left"):
-        thigh = cycle_curves(result, np.degrees(result.q[:, result.column(f"{side}_hip")] - pitch),
-                             metrics.strides[side]).mean
-        assert np.sqrt(np.mean((thigh - textbook_thigh) ** 2)) < 3.5, side
-        walker_per_rad = metrics.mean_speed_m_s * metrics.stride_time_s / (leg_m * np.radians(np.ptp(thigh)))
-        assert walker_per_rad == pytest.approx(textbook_per_rad, rel=0.1), side
-    hip_range = np.ptp(np.degrees(ref.angles(PERCENT / 100.0)[0]))
-    assert ref.speed_m_s * ref.cycle_s / (leg_m * np.radians(hip_range)) > 1.3 * walker_per_rad
+    tool = load_tool("plot_thigh_sources")  # the measurement behind docs/thigh_sources.png and the README's figures
+    thighs, sources = tool.measure(20)
+    for side, thigh in thighs.items():
+        assert tool.rms_deg(thigh, sources["winter_a1"]) < 3.5, side
+        assert thigh.stride_per_radian == pytest.approx(sources["winter_a1"].stride_per_radian, rel=0.1), side
+    assert sources["winter1991"].stride_per_radian > 1.3 * max(t.stride_per_radian for t in thighs.values())
